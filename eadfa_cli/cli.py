@@ -1,0 +1,84 @@
+"""The ``eadfa`` command. Commands live one per file in ``commands/``; heavy imports (numpy,
+numba, matplotlib) happen inside them, so ``eadfa --help`` stays fast.
+
+Every error the user can cause is an ``EadfaError``: one line on stderr, the exit code it carries.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+import click
+import typer
+
+from . import __version__
+from .commands import plan as plan_cmd
+from .commands import plugins as plugins_cmd
+from .errors import EXIT_INPUT, EXIT_INTERNAL, EadfaError
+
+app = typer.Typer(
+    name="eadfa",
+    help="Enhanced A*-DWA Fusion Algorithm (Bao et al., Biomimetics 2026): plan, simulate, sweep.\n\n"
+    "Exit codes: 0 success, 2 usage/config/input error, 3 planned but failed (no path), 1 internal error.",
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+
+def _version(value: bool) -> None:
+    if value:
+        print(f"eadfa {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="Print the version."),
+) -> None:
+    """Enhanced A*-DWA Fusion Algorithm: plan, simulate, sweep."""
+
+
+app.command("plan", help=plan_cmd.__doc__)(plan_cmd.plan)
+app.command("plugins", help=plugins_cmd.__doc__)(plugins_cmd.plugins)
+
+
+def error_line(msg: str) -> None:
+    print(f"eadfa: error: {msg}", file=sys.stderr)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Console entry point: runs the app, turns every known error into one line + exit code."""
+    try:
+        rv = app(args=argv, prog_name="eadfa", standalone_mode=False)
+    except click.exceptions.UsageError as exc:
+        cmd = exc.ctx.command_path if exc.ctx else "eadfa"
+        error_line(f"{cmd}: {exc.format_message()} (see {cmd} --help)")
+        sys.exit(EXIT_INPUT)
+    except click.exceptions.Abort:
+        error_line("interrupted")
+        sys.exit(130)
+    except KeyboardInterrupt:
+        error_line("interrupted")
+        sys.exit(130)
+    except EadfaError as exc:
+        error_line(str(exc))
+        sys.exit(exc.exit_code)
+    except click.exceptions.ClickException as exc:
+        error_line(exc.format_message())
+        sys.exit(exc.exit_code)
+    except BrokenPipeError:  # `eadfa ... | head`
+        sys.stderr.close()
+        sys.exit(0)
+    except Exception as exc:  # a bug: still one line, unless asked for the traceback
+        if os.environ.get("EADFA_DEBUG"):
+            raise
+        error_line(f"internal error: {type(exc).__name__}: {exc} (set EADFA_DEBUG=1 for the traceback)")
+        sys.exit(EXIT_INTERNAL)
+    sys.exit(rv if isinstance(rv, int) else 0)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,35 @@
+"""Shared by commands: resolve config + map, and turn results into plain rows."""
+
+from __future__ import annotations
+
+
+def load_world(scenario, overrides, extra):
+    """(Scenario, raw dict, Grid) with inflation applied."""
+    from ..config import load_scenario, resolve_map_path
+    from ..maps import inflate, load_map
+
+    scn, raw = load_scenario(scenario, overrides, extra)
+    path = resolve_map_path(scn, raw["_base_dir"])
+    m = scn.map
+    grid = load_map(path, m.format, res=m.resolution, origin=m.origin, unknown_blocked=m.unknown_as_blocked,
+                    image_threshold=m.image_threshold, max_cells=m.max_cells)
+    grid = inflate(grid, m.inflation_radius)
+    return scn, raw, grid
+
+
+def stage_rows(result) -> list[dict]:
+    base = result.stages[0].stats.length
+    rows = []
+    for st in result.stages:
+        s = st.stats
+        rows.append({
+            "name": st.name,
+            "plugin": st.plugin,
+            "length": s.length,
+            "change_pct": 100.0 * (s.length - base) / base if base > 0 else 0.0,
+            "transition_points": s.transition_points,
+            "turning_deg": s.turning_deg,
+            "min_clearance": s.min_clearance,
+            "time_s": s.time_s,
+        })
+    return rows

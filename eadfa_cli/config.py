@@ -1,0 +1,292 @@
+"""Pydantic configs (``extra="forbid"``), file loading (TOML, YAML, JSON), ``--set`` overrides.
+
+Resolution order: the bundled ``configs/default.toml``, then the scenario file, then each
+``--set dotted.key=value`` in order. Every error names the file (or ``--set``) and the key.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import hashlib
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from .errors import ConfigError, InputFileError
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", validate_default=True, allow_inf_nan=False)
+
+
+class MapConfig(_Model):
+    file: str | None = Field(None, description="map file; relative paths: the scenario's folder, then bundled maps/")
+    format: Literal["auto", "text", "image", "ros", "movingai"] = "auto"
+    resolution: float = Field(1.0, gt=0, description="m per cell for text/image/movingai maps (ROS: from its YAML)")
+    origin: tuple[float, float] = Field((0.0, 0.0), description="world position of the lower-left corner, m")
+    inflation_radius: float = Field(0.0, ge=0, description="block cells within this distance of obstacles, m")
+    unknown_as_blocked: bool = True
+    image_threshold: float = Field(0.5, gt=0, lt=1)
+    max_cells: int = Field(50_000_000, gt=0)
+
+
+class RobotConfig(_Model):
+    radius: float = Field(0.4, gt=0, description="m (the paper's robot is 0.8 m across)")
+    safety_distance: float = Field(0.75, gt=0, description="d_safe, m")
+
+
+class OptimizerInstance(_Model):
+    plugin: str
+    params: dict[str, Any] = Field(default_factory=dict)
+
+
+class GlobalPlannerConfig(_Model):
+    optimizers: list[str] = Field(default_factory=lambda: ["once", "twice", "thrice"])
+    instances: dict[str, OptimizerInstance] = Field(default_factory=dict)
+    threshold: Literal["astar", "d_safe"] = "astar"
+
+
+class PluginsConfig(_Model):
+    modules: list[str] = Field(default_factory=list, description="extra modules to import for plugins")
+
+
+class Scenario(_Model):
+    name: str = "custom"
+    description: str = ""
+    map: MapConfig = Field(default_factory=MapConfig)
+    start: tuple[float, float] | None = None
+    goal: tuple[float, float] | None = None
+    robot: RobotConfig = Field(default_factory=RobotConfig)
+    global_planner: GlobalPlannerConfig = Field(default_factory=GlobalPlannerConfig)
+    plugins: PluginsConfig = Field(default_factory=PluginsConfig)
+
+    @field_validator("start", "goal")
+    @classmethod
+    def _finite(cls, v):
+        if v is not None and not all(math.isfinite(c) for c in v):
+            raise ValueError("coordinates must be finite numbers")
+        return v
+
+
+# ---------------------------------------------------------------------------------------------
+# locating bundled data
+
+
+def bundled_dir(kind: str) -> Path:
+    """``configs`` or ``maps``: the source tree's folder, or the installed package's."""
+    here = Path(__file__).resolve().parent.parent / kind
+    if here.is_dir():
+        return here
+    import importlib.resources as res
+
+    return Path(str(res.files(f"eadfa_{kind}")))
+
+
+def bundled_scenarios() -> dict[str, Path]:
+    folder = bundled_dir("configs") / "scenarios"
+    return {p.stem: p for p in sorted(folder.glob("*.toml"))}
+
+
+# ---------------------------------------------------------------------------------------------
+# reading files
+
+
+def read_config_file(path: Path) -> dict[str, Any]:
+    if not path.exists():
+        raise InputFileError("no such file", source=str(path))
+    if path.is_dir():
+        raise InputFileError("is a directory, not a config file", source=str(path))
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise InputFileError(f"cannot read: {exc.strerror or exc}", source=str(path)) from exc
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ConfigError("not UTF-8 text", source=str(path)) from None
+    ext = path.suffix.lower()
+    try:
+        if ext in (".yaml", ".yml"):
+            import yaml
+
+            data = yaml.safe_load(text)
+        elif ext == ".json":
+            data = json.loads(text)
+        else:
+            data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"malformed TOML: {exc}", source=str(path)) from None
+    except json.JSONDecodeError as exc:
+        raise ConfigError(f"malformed JSON: {exc.msg} at line {exc.lineno}", source=str(path)) from None
+    except Exception as exc:  # yaml.YAMLError
+        raise ConfigError(f"malformed YAML: {str(exc).splitlines()[0]}", source=str(path)) from None
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError("top level must be a table/mapping", source=str(path))
+    return data
+
+
+def _flatten(d: dict, prefix: str = "") -> list[str]:
+    out = []
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        out.append(key)
+        if isinstance(v, dict):
+            out.extend(_flatten(v, key + "."))
+    return out
+
+
+def deep_merge(base: dict, over: dict, sources: dict[str, str], source: str, prefix: str = "") -> dict:
+    out = dict(base)
+    for k, v in over.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = deep_merge(out[k], v, sources, source, key + ".")
+        else:
+            out[k] = copy.deepcopy(v)
+            sources[key] = source
+            if isinstance(v, dict):
+                for sub in _flatten(v, key + "."):
+                    sources[sub] = source
+    return out
+
+
+def parse_override(item: str) -> tuple[list[str], Any]:
+    """``a.b.c=value``; value read as a TOML value (numbers, booleans, arrays, quoted strings),
+    else as a bare string."""
+    if "=" not in item:
+        raise ConfigError(f"expected dotted.key=value, got {item!r}", source="--set")
+    key, _, value = item.partition("=")
+    key = key.strip()
+    if not key or any(not p for p in key.split(".")):
+        raise ConfigError(f"bad key {key!r}", source="--set")
+    value = value.strip()
+    try:
+        parsed = tomllib.loads(f"v = {value}")["v"]
+    except tomllib.TOMLDecodeError:
+        parsed = value
+    return key.split("."), parsed
+
+
+def apply_override(data: dict, keys: list[str], value: Any) -> None:
+    node = data
+    for k in keys[:-1]:
+        nxt = node.get(k)
+        if not isinstance(nxt, dict):
+            nxt = {}
+            node[k] = nxt
+        node = nxt
+    node[keys[-1]] = value
+
+
+# ---------------------------------------------------------------------------------------------
+# validation with one-line, key-naming errors
+
+
+def _model_at(model: type[BaseModel], loc: tuple) -> type[BaseModel] | None:
+    cur: Any = model
+    for part in loc:
+        if not (isinstance(cur, type) and issubclass(cur, BaseModel)):
+            return None
+        f = cur.model_fields.get(part)
+        if f is None:
+            return None
+        ann = f.annotation
+        cur = ann if isinstance(ann, type) and issubclass(ann, BaseModel) else None
+    return cur
+
+
+def format_validation_error(exc: ValidationError, model: type[BaseModel], sources: dict[str, str],
+                            prefix: str = "") -> str:
+    errs = exc.errors()
+    e = errs[0]
+    loc = tuple(str(p) for p in e["loc"])
+    key = prefix + ".".join(loc)
+    src = None
+    for n in range(len(loc), 0, -1):
+        src = sources.get(prefix + ".".join(loc[:n]))
+        if src:
+            break
+    msg = e["msg"]
+    if e["type"] == "extra_forbidden":
+        parent = _model_at(model, e["loc"][:-1]) if model else None
+        msg = "unknown key"
+        if parent is not None:
+            close = difflib.get_close_matches(loc[-1], list(parent.model_fields), n=1, cutoff=0.5)
+            if close:
+                msg += f"; did you mean {close[0]!r}?"
+            else:
+                msg += f" (known: {', '.join(parent.model_fields)})"
+    elif "input" in e and not isinstance(e["input"], (dict, list)):
+        msg += f" (got {e['input']!r})"
+    more = f" (and {len(errs) - 1} more error{'s' if len(errs) > 2 else ''})" if len(errs) > 1 else ""
+    return f"{src + ': ' if src else ''}{key}: {msg}{more}"
+
+
+def load_scenario(ref: str | None = None, overrides: list[str] | tuple[str, ...] = (),
+                  extra: dict[str, Any] | None = None) -> tuple[Scenario, dict[str, Any]]:
+    """Resolve default.toml + scenario (a path or a bundled name) + ``extra`` + ``--set`` items.
+
+    Returns the validated Scenario and the merged raw dict (with ``_base_dir``/``_source`` set)."""
+    sources: dict[str, str] = {}
+    default_path = bundled_dir("configs") / "default.toml"
+    data = deep_merge({}, read_config_file(default_path), sources, str(default_path))
+    base_dir = Path.cwd()
+    source = "<defaults>"
+    if ref:
+        path = Path(ref)
+        if not path.exists() and not path.suffix:
+            known = bundled_scenarios()
+            if ref not in known:
+                close = difflib.get_close_matches(ref, list(known), n=3, cutoff=0.4)
+                hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+                raise ConfigError(f"no scenario file or bundled scenario named {ref!r}{hint} "
+                                  f"(bundled: {', '.join(known)})")
+            path = known[ref]
+        data = deep_merge(data, read_config_file(path), sources, str(path))
+        base_dir = path.resolve().parent
+        source = str(path)
+    if extra:
+        data = deep_merge(data, extra, sources, "command line")
+    for item in overrides:
+        keys, value = parse_override(item)
+        apply_override(data, keys, value)
+        sources[".".join(keys)] = f"--set {item}"
+    try:
+        scenario = Scenario.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(format_validation_error(exc, Scenario, sources)) from None
+    data["_base_dir"] = str(base_dir)
+    data["_source"] = source
+    data["_sources"] = sources
+    return scenario, data
+
+
+def resolve_map_path(scenario: Scenario, base_dir: str | Path) -> Path:
+    if not scenario.map.file:
+        raise ConfigError("map.file is not set (give a scenario, or --map FILE)")
+    p = Path(scenario.map.file).expanduser()
+    if p.is_absolute():
+        return p
+    for folder in (Path(base_dir), bundled_dir("maps")):
+        cand = folder / p
+        if cand.exists():
+            return cand
+    return Path(base_dir) / p
+
+
+def config_hash(scenario: BaseModel) -> str:
+    """sha256 of the resolved config as canonical JSON, first 16 hex digits."""
+    blob = json.dumps(scenario.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]

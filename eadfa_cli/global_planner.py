@@ -1,0 +1,137 @@
+"""A* -> chain of optimiser plugins -> PlanResult (SPEC §2-3, §7)."""
+
+from __future__ import annotations
+
+import difflib
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from pydantic import ValidationError
+
+from . import registry
+from .config import GlobalPlannerConfig, RobotConfig
+from .errors import ConfigError, GoalInvalid, NoPathFound, PluginError, StartInvalid
+from .plugin_api import GlobalOptimizer, OptimiseContext
+from .types import Grid, PathStats, PlanResult, Stage
+
+
+@dataclass(frozen=True)
+class ChainLink:
+    name: str  # instance name shown in tables
+    plugin: str
+    optimizer: GlobalOptimizer
+
+
+def build_chain(cfg: GlobalPlannerConfig, names: list[str] | None = None) -> list[ChainLink]:
+    """Instances by name (``cfg.instances``), or plugin names with default parameters."""
+    names = cfg.optimizers if names is None else names
+    if names == ["none"] and "none" not in cfg.instances:
+        return []
+    chain = []
+    for name in names:
+        inst = cfg.instances.get(name)
+        plugin = inst.plugin if inst else name
+        if inst is None and plugin not in registry.available("optimizer")["optimizer"]:
+            choices = list(cfg.instances) + list(registry.available("optimizer")["optimizer"])
+            close = difflib.get_close_matches(name, choices, n=3, cutoff=0.5)
+            hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+            raise PluginError(f"unknown optimizer {name!r}{hint} (instances: {', '.join(cfg.instances)}; "
+                              f"plugins: {', '.join(registry.available('optimizer')['optimizer'])})")
+        cls = registry.get("optimizer", plugin)
+        try:
+            params = cls.Params.model_validate(inst.params if inst else {})
+        except ValidationError as exc:
+            e = exc.errors()[0]
+            key = ".".join(str(p) for p in e["loc"])
+            got = f" (got {e['input']!r})" if "input" in e and not isinstance(e["input"], dict) else ""
+            raise ConfigError(f"global_planner.instances.{name}.params.{key}: {e['msg']}{got}") from None
+        chain.append(ChainLink(name, plugin, cls(params)))
+    return chain
+
+
+def check_endpoint(grid: Grid, point, what: str) -> tuple[int, int]:
+    err = StartInvalid if what == "start" else GoalInvalid
+    x, y = float(point[0]), float(point[1])
+    c, r = grid.world_to_cell(x, y)
+    ox, oy = grid.origin
+    if not grid.inside(c, r):
+        raise err(f"{what} ({x:g}, {y:g}) is outside the map "
+                  f"(x {ox:g}..{ox + grid.width_m:g} m, y {oy:g}..{oy + grid.height_m:g} m)")
+    if grid.occ[r, c]:
+        infl = grid.meta.get("inflation_radius")
+        why = f" (after inflation by {infl:g} m)" if infl else ""
+        raise err(f"{what} ({x:g}, {y:g}) lies in blocked cell (col {c}, row {r}){why}")
+    return c, r
+
+
+def path_stats(points: np.ndarray, grid: Grid, field: np.ndarray, time_s: float) -> PathStats:
+    from .kernels.geometry import path_min_clearance
+
+    seg = np.diff(points, axis=0)
+    length = float(np.hypot(seg[:, 0], seg[:, 1]).sum()) if len(points) > 1 else 0.0
+    turning = 0.0
+    headings = [math.atan2(s[1], s[0]) for s in seg if s[0] != 0 or s[1] != 0]
+    for a, b in zip(headings, headings[1:]):
+        turning += abs((b - a + math.pi) % (2 * math.pi) - math.pi)
+    # exact minimum, with the band capped by the clearance of the best-placed vertex
+    cap = math.inf
+    for p in points:
+        c, r = grid.world_to_cell(p[0], p[1])
+        if grid.inside(c, r):
+            cx, cy = grid.cell_centre(c, r)
+            cap = min(cap, field[r, c] + math.hypot(p[0] - cx, p[1] - cy))
+    cap = (0.0 if cap == math.inf else cap) + 1e-9
+    clearance = float(path_min_clearance(grid.occ, grid.res, grid.origin[0], grid.origin[1],
+                                         np.ascontiguousarray(points, dtype=np.float64), cap))
+    return PathStats(length=length, transition_points=max(len(points) - 2, 0),
+                     turning_deg=math.degrees(turning), min_clearance=clearance, time_s=time_s)
+
+
+def astar_points(grid: Grid, start, goal) -> tuple[np.ndarray, int, float]:
+    """Cell-centre polyline from A*, with Start and Target as given. Returns (points, expansions, s)."""
+    from .kernels.astar import astar_grid
+
+    sc, sr = check_endpoint(grid, start, "start")
+    gc, gr = check_endpoint(grid, goal, "goal")
+    cols = grid.occ.shape[1]
+    t0 = time.perf_counter()
+    cells, _cost, expansions = astar_grid(grid.occ, sr * cols + sc, gr * cols + gc)
+    elapsed = time.perf_counter() - t0
+    if len(cells) == 0:
+        raise NoPathFound(f"no path from ({start[0]:g}, {start[1]:g}) to ({goal[0]:g}, {goal[1]:g}) "
+                          f"({expansions} cells reachable)")
+    rows_, cols_ = np.divmod(cells, cols)
+    pts = np.column_stack([grid.origin[0] + (cols_ + 0.5) * grid.res, grid.origin[1] + (rows_ + 0.5) * grid.res])
+    pts[0] = start
+    pts[-1] = goal
+    if len(pts) == 1:  # start and goal in one cell
+        pts = np.array([start, goal], dtype=np.float64)
+    return pts, int(expansions), elapsed
+
+
+def plan(grid: Grid, start, goal, cfg: GlobalPlannerConfig, robot: RobotConfig,
+         optimizers: list[str] | None = None, field: np.ndarray | None = None) -> PlanResult:
+    """Plan Start -> Target: A*, then each optimiser of the chain, every stage timed."""
+    from .maps import clearance_field
+
+    chain = build_chain(cfg, optimizers)
+    start = (float(start[0]), float(start[1]))
+    goal = (float(goal[0]), float(goal[1]))
+    pts, expansions, t_astar = astar_points(grid, start, goal)
+    if field is None:
+        field = clearance_field(grid)
+    stages = [Stage("A*", "astar", pts, path_stats(pts, grid, field, t_astar))]
+    c_in = stages[0].stats.min_clearance
+    d_th = robot.safety_distance if cfg.threshold == "d_safe" else min(robot.safety_distance, c_in)
+    ctx = OptimiseContext(grid=grid, field=field, d_th=d_th)
+    for link in chain:
+        t0 = time.perf_counter()
+        out = np.ascontiguousarray(link.optimizer.optimise(pts, ctx), dtype=np.float64)
+        elapsed = time.perf_counter() - t0
+        if out.ndim != 2 or out.shape[1] != 2 or len(out) < 2:
+            raise PluginError(f"optimizer {link.name!r} returned an array of shape {out.shape}, expected (n>=2, 2)")
+        pts = out
+        stages.append(Stage(link.name, link.plugin, pts, path_stats(pts, grid, field, elapsed)))
+    return PlanResult(start=start, goal=goal, stages=tuple(stages), d_th=d_th, expansions=expansions)

@@ -1,0 +1,220 @@
+"""Clearance geometry (SPEC §1): distances from points and segments to occupied cell *squares*.
+
+``occ`` is uint8 (rows, cols), row 0 at the bottom; cell (c, r) covers
+``[ox + c*res, ox + (c+1)*res) x [oy + r*res, oy + (r+1)*res)``. Outside the grid counts as
+occupied, so the map border is a wall at distance ``min(x-ox, X1-x, y-oy, Y1-y)``.
+"""
+
+import math
+
+
+
+from ._jit import njit
+
+
+@njit
+def point_box_dist(px, py, x0, y0, x1, y1):
+    dx = max(x0 - px, 0.0, px - x1)
+    dy = max(y0 - py, 0.0, py - y1)
+    return math.sqrt(dx * dx + dy * dy)
+
+
+@njit
+def point_segment_dist(px, py, ax, ay, bx, by):
+    vx = bx - ax
+    vy = by - ay
+    den = vx * vx + vy * vy
+    t = 0.0
+    if den > 0.0:
+        t = ((px - ax) * vx + (py - ay) * vy) / den
+        t = min(1.0, max(0.0, t))
+    qx = ax + t * vx - px
+    qy = ay + t * vy - py
+    return math.sqrt(qx * qx + qy * qy)
+
+
+@njit
+def segment_hits_box(ax, ay, bx, by, x0, y0, x1, y1):
+    """Liang-Barsky: does segment a-b meet the closed box?"""
+    t0 = 0.0
+    t1 = 1.0
+    dx = bx - ax
+    dy = by - ay
+    for k in range(4):
+        if k == 0:
+            p, q = -dx, ax - x0
+        elif k == 1:
+            p, q = dx, x1 - ax
+        elif k == 2:
+            p, q = -dy, ay - y0
+        else:
+            p, q = dy, y1 - ay
+        if p == 0.0:
+            if q < 0.0:
+                return False
+        else:
+            r = q / p
+            if p < 0.0:
+                if r > t1:
+                    return False
+                if r > t0:
+                    t0 = r
+            else:
+                if r < t0:
+                    return False
+                if r < t1:
+                    t1 = r
+    return True
+
+
+@njit
+def segment_box_dist(ax, ay, bx, by, x0, y0, x1, y1):
+    """Distance between segment a-b and a box: 0 if they meet, else a vertex-to-edge minimum."""
+    if segment_hits_box(ax, ay, bx, by, x0, y0, x1, y1):
+        return 0.0
+    d = min(point_box_dist(ax, ay, x0, y0, x1, y1), point_box_dist(bx, by, x0, y0, x1, y1))
+    d = min(d, point_segment_dist(x0, y0, ax, ay, bx, by))
+    d = min(d, point_segment_dist(x1, y0, ax, ay, bx, by))
+    d = min(d, point_segment_dist(x0, y1, ax, ay, bx, by))
+    d = min(d, point_segment_dist(x1, y1, ax, ay, bx, by))
+    return d
+
+
+@njit
+def border_dist(px, py, ox, oy, wx, wy):
+    """Distance from a point to the outside of the map rectangle (0 when outside)."""
+    d = min(px - ox, ox + wx - px, py - oy, oy + wy - py)
+    return max(d, 0.0)
+
+
+@njit
+def segment_clearance(occ, res, ox, oy, ax, ay, bx, by, cap, stop_below):
+    """Minimum distance from segment a-b to any occupied square or the border, capped at ``cap``.
+
+    Only cells that can lie within ``cap`` of the segment are visited: slices along the segment's
+    major axis, each spanning the segment's extent over that slice grown by ``cap``.
+    Returns as soon as a distance below ``stop_below`` is found (pass -1 for the exact minimum).
+    """
+    rows, cols = occ.shape
+    best = min(cap, border_dist(ax, ay, ox, oy, cols * res, rows * res),
+               border_dist(bx, by, ox, oy, cols * res, rows * res))
+    if best < stop_below:
+        return best
+    # local frame: u along the major axis, v across it
+    transposed = abs(by - ay) > abs(bx - ax)
+    if transposed:
+        au, av, bu, bv, ou, ov = ay, ax, by, bx, oy, ox
+        nu, nv = rows, cols
+    else:
+        au, av, bu, bv, ou, ov = ax, ay, bx, by, ox, oy
+        nu, nv = cols, rows
+    umin = min(au, bu)
+    umax = max(au, bu)
+    i0 = max(0, int(math.floor((umin - cap - ou) / res)))
+    i1 = min(nu - 1, int(math.floor((umax + cap - ou) / res)))
+    du = bu - au
+    for i in range(i0, i1 + 1):
+        s0 = max(ou + i * res - cap, umin)
+        s1 = min(ou + (i + 1) * res + cap, umax)
+        if s0 > s1:
+            continue
+        if du == 0.0:
+            va = av
+            vb = bv
+        else:
+            va = av + (s0 - au) / du * (bv - av)
+            vb = av + (s1 - au) / du * (bv - av)
+        vlo = min(va, vb) - cap
+        vhi = max(va, vb) + cap
+        j0 = max(0, int(math.floor((vlo - ov) / res)))
+        j1 = min(nv - 1, int(math.floor((vhi - ov) / res)))
+        for j in range(j0, j1 + 1):
+            if transposed:
+                blocked = occ[i, j] != 0
+                c = j
+                r = i
+            else:
+                blocked = occ[j, i] != 0
+                c = i
+                r = j
+            if blocked:
+                d = segment_box_dist(ax, ay, bx, by, ox + c * res, oy + r * res,
+                                     ox + (c + 1) * res, oy + (r + 1) * res)
+                if d < best:
+                    best = d
+                    if best < stop_below:
+                        return best
+    return best
+
+
+@njit
+def point_clearance(occ, res, ox, oy, px, py, cap):
+    return segment_clearance(occ, res, ox, oy, px, py, px, py, cap, -1.0)
+
+
+@njit
+def segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th):
+    """True when every point of segment a-b has clearance >= d_th (1e-9 tolerance).
+
+    Fast path: ``field`` (exact clearance of each cell centre) gives the 1-Lipschitz lower bound
+    ``field[cell] - |p - centre| - half_step`` along samples; only where that bound is too weak is
+    the exact band scan run.
+    """
+    tol = 1e-9
+    rows, cols = occ.shape
+    length = math.hypot(bx - ax, by - ay)
+    step = 0.5 * res
+    n = max(1, int(math.ceil(length / step)))
+    half = 0.5 * length / n
+    ok = True
+    for k in range(n + 1):
+        t = k / n
+        px = ax + t * (bx - ax)
+        py = ay + t * (by - ay)
+        c = int(math.floor((px - ox) / res))
+        r = int(math.floor((py - oy) / res))
+        if c < 0 or r < 0 or c >= cols or r >= rows:
+            return False
+        cx = ox + (c + 0.5) * res
+        cy = oy + (r + 0.5) * res
+        lb = field[r, c] - math.hypot(px - cx, py - cy) - half
+        if lb < d_th - tol:
+            ok = False
+            break
+    if ok:
+        return True
+    return segment_clearance(occ, res, ox, oy, ax, ay, bx, by, d_th + 1.0, d_th - tol) >= d_th - tol
+
+
+@njit
+def path_min_clearance(occ, res, ox, oy, pts, cap):
+    """Minimum clearance over the polyline ``pts`` (n, 2), capped at ``cap``."""
+    best = cap
+    if pts.shape[0] == 1:
+        return point_clearance(occ, res, ox, oy, pts[0, 0], pts[0, 1], cap)
+    for k in range(pts.shape[0] - 1):
+        d = segment_clearance(occ, res, ox, oy, pts[k, 0], pts[k, 1], pts[k + 1, 0], pts[k + 1, 1], best, -1.0)
+        if d < best:
+            best = d
+    return best
+
+
+@njit
+def first_clear_candidate(occ, field, res, ox, oy, px, py, qx, qy, nx, ny, step, d_th):
+    """Relaxation scan: candidates on q->n from the n end toward q at ``step``; the index k of the
+    first c_k = n + k*step*(q-n)/|q-n| with p->c_k clear, or -1 when none before q qualifies."""
+    length = math.hypot(qx - nx, qy - ny)
+    if length == 0.0:
+        return -1
+    ux = (qx - nx) / length
+    uy = (qy - ny) / length
+    k = 0
+    while k * step < length - 1e-12:
+        cx = nx + k * step * ux
+        cy = ny + k * step * uy
+        if segment_clear(occ, field, res, ox, oy, px, py, cx, cy, d_th):
+            return k
+        k += 1
+    return -1
+
+

@@ -1,0 +1,397 @@
+"""Map loaders, inflation and the clearance field.
+
+Formats (SPEC §1 frames: the files list the top row first; the loaders flip so row 0 is the bottom):
+  text      ``#``/``1`` blocked, ``.``/``0`` free, one row per line
+  image     any image imageio reads (PNG, BMP, ...): dark (grey < threshold) = blocked
+  ros       ROS map_server YAML + PGM/PNG: image relative to the YAML, resolution, origin, negate,
+            occupied_thresh, free_thresh, mode trinary/scale/raw; unknown -> blocked by default
+  movingai  Moving AI ``.map`` (``type octile``); ``.scen`` problem files via ``read_scen``
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputFileError, MapError
+from .types import Grid
+
+FORMATS = ("auto", "text", "image", "ros", "movingai")
+_IMAGE_EXT = {".png", ".bmp", ".gif", ".jpg", ".jpeg", ".tif", ".tiff", ".pgm", ".pbm", ".ppm"}
+MAX_CELLS_DEFAULT = 50_000_000
+
+
+def detect_format(path: Path) -> str:
+    ext = path.suffix.lower()
+    if ext == ".map":
+        return "movingai"
+    if ext in (".yaml", ".yml"):
+        return "ros"
+    if ext in _IMAGE_EXT:
+        return "image"
+    return "text"
+
+
+def _read_bytes(path: Path) -> bytes:
+    if not path.exists():
+        raise InputFileError("no such file", source=str(path))
+    if path.is_dir():
+        raise InputFileError("is a directory, not a map file", source=str(path))
+    try:
+        return path.read_bytes()
+    except OSError as exc:
+        raise InputFileError(f"cannot read: {exc.strerror or exc}", source=str(path)) from exc
+
+
+def _decode(path: Path, data: bytes) -> str:
+    if b"\x00" in data:
+        raise MapError("binary data where a text map was expected", source=str(path))
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise MapError(f"not UTF-8 text (byte {exc.start})", source=str(path)) from None
+
+
+def _check_size(path: Path, rows: int, cols: int, max_cells: int) -> None:
+    if rows * cols > max_cells:
+        raise MapError(
+            f"{cols}x{rows} = {rows * cols} cells exceeds the limit of {max_cells} (raise map.max_cells)",
+            source=str(path),
+        )
+
+
+def _finish(path: Path, top_first: np.ndarray, res: float, origin, fmt: str, **meta) -> Grid:
+    occ = np.ascontiguousarray(top_first[::-1], dtype=np.uint8)
+    if occ.size == 0:
+        raise MapError("map has no cells", source=str(path))
+    if not (occ == 0).any():
+        raise MapError("map has no free cell", source=str(path))
+    return Grid(occ=occ, res=float(res), origin=(float(origin[0]), float(origin[1])), source=str(path),
+                meta={"format": fmt, **meta})
+
+
+def load_text(path: Path, res: float = 1.0, origin=(0.0, 0.0), max_cells: int = MAX_CELLS_DEFAULT) -> Grid:
+    text = _decode(path, _read_bytes(path))
+    lines = [ln.rstrip("\r\n \t") for ln in text.splitlines()]
+    while lines and not lines[-1]:
+        lines.pop()
+    if not lines:
+        raise MapError("empty map file", source=str(path))
+    width = len(lines[0])
+    rows = []
+    for i, ln in enumerate(lines, start=1):
+        if len(ln) != width:
+            raise MapError(f"line {i} has {len(ln)} cells, line 1 has {width} (ragged rows)", source=str(path))
+        row = []
+        for j, ch in enumerate(ln, start=1):
+            if ch in "#1":
+                row.append(1)
+            elif ch in ".0":
+                row.append(0)
+            else:
+                raise MapError(f"line {i} column {j}: unknown cell character {ch!r} (use # or 1 for blocked, "
+                               ". or 0 for free)", source=str(path))
+        rows.append(row)
+    _check_size(path, len(rows), width, max_cells)
+    return _finish(path, np.array(rows, dtype=np.uint8), res, origin, "text")
+
+
+def load_movingai(path: Path, res: float = 1.0, origin=(0.0, 0.0), max_cells: int = MAX_CELLS_DEFAULT) -> Grid:
+    """Moving AI ``.map``: ``.``/``G``/``S`` passable, ``@``/``O``/``T``/``W`` blocked."""
+    text = _decode(path, _read_bytes(path))
+    lines = text.splitlines()
+    header: dict[str, str] = {}
+    k = 0
+    while k < len(lines) and lines[k].strip() != "map":
+        parts = lines[k].split()
+        if len(parts) == 2:
+            header[parts[0]] = parts[1]
+        elif parts:
+            raise MapError(f"line {k + 1}: malformed header line {lines[k].strip()!r}", source=str(path))
+        k += 1
+    if k == len(lines):
+        raise MapError("missing 'map' line: not a Moving AI .map file", source=str(path))
+    for key in ("type", "height", "width"):
+        if key not in header:
+            raise MapError(f"missing header key {key!r}", source=str(path))
+    if header["type"] != "octile":
+        raise MapError(f"unsupported map type {header['type']!r} (only 'octile')", source=str(path))
+    try:
+        h, w = int(header["height"]), int(header["width"])
+    except ValueError:
+        raise MapError("height/width are not integers", source=str(path)) from None
+    if h <= 0 or w <= 0:
+        raise MapError(f"height {h} / width {w} must be positive", source=str(path))
+    _check_size(path, h, w, max_cells)
+    body = [ln.rstrip("\r\n") for ln in lines[k + 1:]]
+    while body and not body[-1].strip():
+        body.pop()
+    if len(body) != h:
+        raise MapError(f"header says height {h} but {len(body)} rows follow", source=str(path))
+    lut = np.full(256, 255, np.uint8)
+    for ch in ".GS":
+        lut[ord(ch)] = 0
+    for ch in "@OTW":
+        lut[ord(ch)] = 1
+    grid = np.empty((h, w), np.uint8)
+    for i, ln in enumerate(body):
+        if len(ln) != w:
+            raise MapError(f"row {i} has {len(ln)} cells, header says width {w}", source=str(path))
+        raw = np.frombuffer(ln.encode("latin-1", "replace"), np.uint8)
+        vals = lut[raw]
+        if (vals == 255).any():
+            j = int(np.argmax(vals == 255))
+            raise MapError(f"row {i} column {j}: unknown terrain {ln[j]!r}", source=str(path))
+        grid[i] = vals
+    return _finish(path, grid, res, origin, "movingai")
+
+
+def _read_pgm(path: Path, data: bytes) -> np.ndarray:
+    """8-bit P5 (binary) or P2 (ASCII) PGM, strictly checked."""
+    magic = data[:2]
+    if magic not in (b"P5", b"P2"):
+        raise MapError(f"not a PGM image (magic {magic!r}, expected b'P5' or b'P2')", source=str(path))
+    # header tokens: magic, width, height, maxval, with '#' comments
+    tokens: list[bytes] = []
+    i = 2
+    while len(tokens) < 3:
+        while i < len(data) and data[i:i + 1].isspace():
+            i += 1
+        if i < len(data) and data[i:i + 1] == b"#":
+            while i < len(data) and data[i:i + 1] not in (b"\n", b"\r"):
+                i += 1
+            continue
+        j = i
+        while j < len(data) and not data[j:j + 1].isspace() and data[j:j + 1] != b"#":
+            j += 1
+        if j == i:
+            raise MapError("truncated PGM header", source=str(path))
+        tokens.append(data[i:j])
+        i = j
+    try:
+        w, h, maxval = (int(t) for t in tokens)
+    except ValueError:
+        raise MapError(f"malformed PGM header {b' '.join(tokens)!r}", source=str(path)) from None
+    if w <= 0 or h <= 0:
+        raise MapError(f"PGM size {w}x{h} must be positive", source=str(path))
+    if maxval > 255:
+        raise MapError(f"16-bit PGM (maxval {maxval}) is not supported; convert it to 8-bit", source=str(path))
+    if maxval <= 0:
+        raise MapError(f"PGM maxval {maxval} must be 1..255", source=str(path))
+    if magic == b"P5":
+        i += 1  # exactly one whitespace byte after maxval
+        pix = np.frombuffer(data, np.uint8, count=-1, offset=i) if i <= len(data) else np.empty(0, np.uint8)
+        if pix.size < w * h:
+            raise MapError(f"truncated PGM: {pix.size} of {w * h} pixels present", source=str(path))
+        img = pix[: w * h].reshape(h, w)
+    else:
+        vals = data[i:].split()
+        if len(vals) < w * h:
+            raise MapError(f"truncated PGM: {len(vals)} of {w * h} pixels present", source=str(path))
+        img = np.array([int(v) for v in vals[: w * h]], dtype=np.int64).reshape(h, w)
+    if maxval != 255:
+        img = np.round(img.astype(np.float64) * 255.0 / maxval)
+    return img.astype(np.uint8)
+
+
+def _read_image(path: Path) -> np.ndarray:
+    """Grey uint8 (rows, cols), top row first."""
+    data = _read_bytes(path)
+    if data[:2] in (b"P5", b"P2") or path.suffix.lower() == ".pgm":
+        return _read_pgm(path, data)
+    import imageio.v3 as iio
+
+    try:
+        img = np.asarray(iio.imread(data))
+    except Exception as exc:
+        raise MapError(f"not an image imageio can read ({type(exc).__name__})", source=str(path)) from None
+    if img.ndim == 3:
+        if img.shape[2] == 4:  # transparent pixels count as free
+            alpha = img[:, :, 3:4].astype(np.float64) / 255.0
+            img = img[:, :, :3] * alpha + 255.0 * (1.0 - alpha)
+        img = img[:, :, :3].mean(axis=2)
+    if img.ndim != 2:
+        raise MapError(f"unsupported image shape {img.shape}", source=str(path))
+    if img.dtype == np.uint16:
+        img = img / 257.0
+    return np.asarray(np.round(img), dtype=np.uint8)
+
+
+def load_image(path: Path, res: float = 1.0, origin=(0.0, 0.0), threshold: float = 0.5,
+               max_cells: int = MAX_CELLS_DEFAULT) -> Grid:
+    img = _read_image(path)
+    _check_size(path, *img.shape, max_cells)
+    return _finish(path, (img < threshold * 255.0).astype(np.uint8), res, origin, "image")
+
+
+def load_ros(path: Path, unknown_blocked: bool = True, max_cells: int = MAX_CELLS_DEFAULT) -> Grid:
+    """ROS map_server YAML. Pixel v -> p = (255 - v)/255 (v/255 when negate); trinary/scale:
+    p > occupied_thresh occupied, p < free_thresh free, else unknown (scale: in-between cells are
+    unknown to a binary planner). raw: v itself is the occupancy 0..100, >100 unknown."""
+    import yaml
+
+    text = _decode(path, _read_bytes(path))
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark else ""
+        raise MapError(f"malformed YAML{where}", source=str(path)) from None
+    if not isinstance(doc, dict):
+        raise MapError("expected a YAML mapping with image, resolution, origin", source=str(path))
+    for key in ("image", "resolution", "origin"):
+        if key not in doc:
+            raise MapError(f"missing key {key!r}", source=str(path))
+    try:
+        res = float(doc["resolution"])
+    except (TypeError, ValueError):
+        raise MapError(f"resolution {doc['resolution']!r} is not a number", source=str(path)) from None
+    if not math.isfinite(res) or res <= 0:
+        raise MapError(f"resolution must be a positive number, got {doc['resolution']!r}", source=str(path))
+    origin = doc["origin"]
+    if (not isinstance(origin, list) or len(origin) not in (2, 3)
+            or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in origin)):
+        raise MapError(f"origin must be [x, y, yaw] numbers, got {origin!r}", source=str(path))
+    if len(origin) == 3 and abs(origin[2]) > 1e-9:
+        raise MapError(f"origin yaw {origin[2]} is not supported (rotated maps)", source=str(path))
+    negate = doc.get("negate", 0)
+    if negate not in (0, 1, True, False):
+        raise MapError(f"negate must be 0 or 1, got {negate!r}", source=str(path))
+    occ_t = doc.get("occupied_thresh", 0.65)
+    free_t = doc.get("free_thresh", 0.196)
+    for key, val in (("occupied_thresh", occ_t), ("free_thresh", free_t)):
+        if not isinstance(val, (int, float)) or not 0.0 <= val <= 1.0:
+            raise MapError(f"{key} must be a number in [0, 1], got {val!r}", source=str(path))
+    if free_t > occ_t:
+        raise MapError(f"free_thresh {free_t} is above occupied_thresh {occ_t}", source=str(path))
+    mode = doc.get("mode", "trinary")
+    if mode not in ("trinary", "scale", "raw"):
+        raise MapError(f"mode must be trinary, scale or raw, got {mode!r}", source=str(path))
+    if not isinstance(doc["image"], str) or not doc["image"]:
+        raise MapError("image must be a file name", source=str(path))
+    img_path = Path(doc["image"])
+    if not img_path.is_absolute():
+        img_path = path.parent / img_path
+    if not img_path.exists():
+        raise MapError(f"image {doc['image']!r} not found (looked for {img_path})", source=str(path))
+    img = _read_image(img_path).astype(np.float64)
+    _check_size(img_path, *img.shape, max_cells)
+    unknown_val = 1 if unknown_blocked else 0
+    if mode == "raw":
+        occupied = img > occ_t * 100.0
+        free = img < free_t * 100.0
+        unknown = (img > 100.0) | ~(occupied | free)
+        occupied &= img <= 100.0
+    else:
+        p = img / 255.0 if negate else (255.0 - img) / 255.0
+        occupied = p > occ_t
+        free = p < free_t
+        unknown = ~(occupied | free)
+    grid = np.where(occupied, 1, np.where(unknown, unknown_val, 0)).astype(np.uint8)
+    return _finish(path, grid, res, (origin[0], origin[1]), "ros", image=str(img_path), mode=mode,
+                   unknown_cells=int(unknown.sum()))
+
+
+def load_map(path: str | os.PathLike, fmt: str = "auto", *, res: float = 1.0, origin=(0.0, 0.0),
+             unknown_blocked: bool = True, image_threshold: float = 0.5,
+             max_cells: int = MAX_CELLS_DEFAULT) -> Grid:
+    path = Path(path)
+    if fmt == "auto":
+        fmt = detect_format(path)
+    if fmt == "text":
+        return load_text(path, res, origin, max_cells)
+    if fmt == "movingai":
+        return load_movingai(path, res, origin, max_cells)
+    if fmt == "image":
+        return load_image(path, res, origin, image_threshold, max_cells)
+    if fmt == "ros":
+        return load_ros(path, unknown_blocked, max_cells)
+    raise MapError(f"unknown map format {fmt!r} (one of {', '.join(FORMATS)})", source=str(path))
+
+
+# ---------------------------------------------------------------------------------------------
+# clearance field and inflation
+
+
+def clearance_field(grid: Grid) -> np.ndarray:
+    """Exact distance (m) from every cell centre to the nearest occupied square or the border.
+
+    The squared distance to a square separates per axis into ``max(|d| - 1/2, 0)^2`` (in cells),
+    which is the distance to the nearest of three sites per blocked cell: its two edges and its
+    centre. On a grid doubled in resolution those sites are lattice points, so one exact
+    Euclidean distance transform (scipy.ndimage) gives the field.
+    """
+    from scipy.ndimage import distance_transform_edt
+
+    occ = np.pad(grid.occ != 0, 1, constant_values=True)  # the border is a wall
+    rows, cols = occ.shape
+    sites = np.zeros((2 * rows + 1, 2 * cols + 1), bool)
+    for dr in range(3):
+        for dc in range(3):
+            sites[dr:dr + 2 * rows:2, dc:dc + 2 * cols:2] |= occ
+    dist = distance_transform_edt(~sites)
+    field = dist[1::2, 1::2][1:-1, 1:-1] * (0.5 * grid.res)
+    return np.ascontiguousarray(field, dtype=np.float64)
+
+
+def inflate(grid: Grid, radius: float) -> Grid:
+    """Block every cell whose centre lies closer than ``radius`` (m) to an obstacle square or the border."""
+    if radius <= 0:
+        return grid
+    field = clearance_field(grid)
+    occ = ((grid.occ != 0) | (field < radius)).astype(np.uint8)
+    meta = {**grid.meta, "inflation_radius": radius}
+    return Grid(occ=occ, res=grid.res, origin=grid.origin, source=grid.source, meta=meta)
+
+
+# ---------------------------------------------------------------------------------------------
+# Moving AI scenario files
+
+
+@dataclass(frozen=True)
+class ScenProblem:
+    bucket: int
+    map_name: str
+    width: int
+    height: int
+    start: tuple[int, int]  # (x, y) Moving AI: x = column, y = row from the top
+    goal: tuple[int, int]
+    optimal: float
+    optimal_text: str
+    line: int
+
+    @property
+    def tolerance(self) -> float:
+        """Half a unit of the last printed digit; files print 8 decimals or 6 significant digits."""
+        t = self.optimal_text
+        decimals = len(t.split(".", 1)[1]) if "." in t else 0
+        tol = 0.5 * 10.0 ** (-decimals)
+        if self.optimal > 0:
+            tol = min(tol, 0.5 * 10.0 ** (math.floor(math.log10(self.optimal)) - 5))
+        return tol + 1e-9 * max(1.0, self.optimal)
+
+
+def read_scen(path: str | os.PathLike) -> list[ScenProblem]:
+    path = Path(path)
+    text = _decode(path, _read_bytes(path))
+    lines = text.splitlines()
+    if not lines or not lines[0].strip().lower().startswith("version"):
+        raise MapError("first line must be 'version N': not a Moving AI .scen file", source=str(path))
+    out = []
+    for i, ln in enumerate(lines[1:], start=2):
+        if not ln.strip():
+            continue
+        parts = ln.split("\t") if "\t" in ln else ln.split()
+        if len(parts) != 9:
+            raise MapError(f"line {i}: expected 9 fields, got {len(parts)}", source=str(path))
+        try:
+            b, w, h, sx, sy, gx, gy = (int(parts[k]) for k in (0, 2, 3, 4, 5, 6, 7))
+            opt = float(parts[8])
+        except ValueError:
+            raise MapError(f"line {i}: malformed numbers", source=str(path)) from None
+        out.append(ScenProblem(b, parts[1], w, h, (sx, sy), (gx, gy), opt, parts[8].strip(), i))
+    return out

@@ -1,0 +1,75 @@
+"""The plugin kinds and their contract.
+
+A plugin is a small class registered with ``@register(kind, name)`` (see ``registry``). It declares
+its parameters as a pydantic model ``Params`` (defaults, units in ``json_schema_extra``); the core
+validates a config's ``params`` table against it and passes the instance to ``__init__``.
+
+Kinds in this release:
+
+``optimizer`` — a global-path optimiser. One method, ``optimise(points, ctx) -> points``:
+    ``points`` is an (n, 2) float array of world coordinates (m), Start first, Target last;
+    the result must keep Start and Target, never add points, never lengthen the path, and keep
+    every segment at clearance >= ``ctx.d_th`` (``ctx.segment_clear``). One class may be
+    configured several times under different instance names (``relax`` forward and reverse).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from .types import Grid
+
+
+def param(default: Any, description: str, unit: str = "", **kw: Any) -> Any:
+    """A plugin parameter with its unit (shown by ``eadfa plugins``)."""
+    return Field(default, description=description, json_schema_extra={"unit": unit}, **kw)
+
+
+class NoParams(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+@dataclass(frozen=True)
+class OptimiseContext:
+    """What an optimiser may ask of the map. Distances in metres."""
+
+    grid: Grid
+    field: np.ndarray  # clearance of each cell centre (maps.clearance_field)
+    d_th: float  # the clearance every output segment must keep
+
+    def segment_clear(self, a, b) -> bool:
+        """Every point of segment a-b keeps clearance >= d_th."""
+        from .kernels.geometry import segment_clear
+
+        g = self.grid
+        return bool(segment_clear(g.occ, self.field, g.res, g.origin[0], g.origin[1],
+                                  float(a[0]), float(a[1]), float(b[0]), float(b[1]), self.d_th))
+
+    def first_clear_candidate(self, p, q, n, step: float) -> int:
+        """Index k of the first point ``n + k*step`` toward ``q`` with p->point clear, or -1."""
+        from .kernels.geometry import first_clear_candidate
+
+        g = self.grid
+        return int(first_clear_candidate(g.occ, self.field, g.res, g.origin[0], g.origin[1],
+                                         float(p[0]), float(p[1]), float(q[0]), float(q[1]),
+                                         float(n[0]), float(n[1]), float(step), self.d_th))
+
+
+class GlobalOptimizer:
+    """Base of ``optimizer`` plugins."""
+
+    plugin_kind: ClassVar[str] = "optimizer"
+    plugin_name: ClassVar[str] = ""
+    Params: ClassVar[type[BaseModel]] = NoParams
+    #: one line for ``eadfa plugins``
+    summary: ClassVar[str] = ""
+
+    def __init__(self, params: BaseModel | None = None):
+        self.params = params if params is not None else self.Params()
+
+    def optimise(self, points: np.ndarray, ctx: OptimiseContext) -> np.ndarray:  # pragma: no cover
+        raise NotImplementedError

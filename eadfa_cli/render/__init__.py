@@ -1,0 +1,1 @@
+"""Rendering reads results; it never computes plans or runs. matplotlib (Agg) only here."""
