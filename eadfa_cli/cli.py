@@ -49,24 +49,43 @@ def error_line(msg: str) -> None:
     print(f"eadfa: error: {msg}", file=sys.stderr)
 
 
+def _click_exceptions():
+    """typer >= 0.2x vendors click as ``typer._click``; older typer uses click itself."""
+    mods = [click.exceptions]
+    try:
+        from typer._click import exceptions as vendored
+
+        mods.append(vendored)
+    except ImportError:  # pragma: no cover - older typer
+        pass
+    def pick(name):
+        return tuple(getattr(m, name) for m in mods if hasattr(m, name))
+
+    return pick("NoArgsIsHelpError"), pick("UsageError"), pick("Abort"), pick("ClickException"), pick("Exit")
+
+
 def main(argv: list[str] | None = None) -> None:
     """Console entry point: runs the app, turns every known error into one line + exit code."""
+    no_args, usage, abort, click_exc, exit_exc = _click_exceptions()
     try:
         rv = app(args=argv, prog_name="eadfa", standalone_mode=False)
-    except click.exceptions.UsageError as exc:
-        cmd = exc.ctx.command_path if exc.ctx else "eadfa"
+    except no_args as exc:  # bare `eadfa`: show the help, not an error
+        if exc.ctx is not None:
+            print(exc.ctx.get_help())
+        sys.exit(0)
+    except usage as exc:
+        cmd = exc.ctx.command_path if getattr(exc, "ctx", None) else "eadfa"
         error_line(f"{cmd}: {exc.format_message()} (see {cmd} --help)")
         sys.exit(EXIT_INPUT)
-    except click.exceptions.Abort:
-        error_line("interrupted")
-        sys.exit(130)
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, *abort):
         error_line("interrupted")
         sys.exit(130)
     except EadfaError as exc:
         error_line(str(exc))
         sys.exit(exc.exit_code)
-    except click.exceptions.ClickException as exc:
+    except exit_exc as exc:
+        sys.exit(exc.exit_code)
+    except click_exc as exc:
         error_line(exc.format_message())
         sys.exit(exc.exit_code)
     except BrokenPipeError:  # `eadfa ... | head`

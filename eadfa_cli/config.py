@@ -32,7 +32,7 @@ class _Model(BaseModel):
 class MapConfig(_Model):
     file: str | None = Field(None, description="map file; relative paths: the scenario's folder, then bundled maps/")
     format: Literal["auto", "text", "image", "ros", "movingai"] = "auto"
-    resolution: float = Field(1.0, gt=0, description="m per cell for text/image/movingai maps (ROS: from its YAML)")
+    resolution: float = Field(1.0, ge=1e-6, le=1e6, description="m per cell for text/image/movingai maps (ROS: from its YAML)")
     origin: tuple[float, float] = Field((0.0, 0.0), description="world position of the lower-left corner, m")
     inflation_radius: float = Field(0.0, ge=0, description="block cells within this distance of obstacles, m")
     unknown_as_blocked: bool = True

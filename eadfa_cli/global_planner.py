@@ -39,7 +39,10 @@ def build_chain(cfg: GlobalPlannerConfig, names: list[str] | None = None) -> lis
             hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
             raise PluginError(f"unknown optimizer {name!r}{hint} (instances: {', '.join(cfg.instances)}; "
                               f"plugins: {', '.join(registry.available('optimizer')['optimizer'])})")
-        cls = registry.get("optimizer", plugin)
+        try:
+            cls = registry.get("optimizer", plugin)
+        except PluginError as exc:
+            raise PluginError(str(exc), source=f"global_planner.instances.{name}.plugin") from None
         try:
             params = cls.Params.model_validate(inst.params if inst else {})
         except ValidationError as exc:
@@ -89,6 +92,21 @@ def path_stats(points: np.ndarray, grid: Grid, field: np.ndarray, time_s: float)
                      turning_deg=math.degrees(turning), min_clearance=clearance, time_s=time_s)
 
 
+def warm_kernels() -> None:
+    """Load the cached machine code (~0.2-0.4 s on first call) before anything is timed, so
+    stage times are warm compute times. Compile time is the benchmarks' business."""
+    from .kernels.astar import astar_grid
+    from .kernels.geometry import first_clear_candidate, path_min_clearance, segment_clear
+
+    occ = np.zeros((2, 2), np.uint8)
+    astar_grid(occ, 0, 3)
+    pts = np.array([[0.5, 0.5], [1.5, 1.5]])
+    path_min_clearance(occ, 1.0, 0.0, 0.0, pts, 1.0)
+    field = np.full((2, 2), 0.5)
+    first_clear_candidate(occ, field, 1.0, 0.0, 0.0, 0.5, 0.5, 1.5, 1.5, 0.5, 1.5, 0.1, 0.1)
+    segment_clear(occ, field, 1.0, 0.0, 0.0, 0.5, 0.5, 1.5, 1.5, 0.1)
+
+
 def astar_points(grid: Grid, start, goal) -> tuple[np.ndarray, int, float]:
     """Cell-centre polyline from A*, with Start and Target as given. Returns (points, expansions, s)."""
     from .kernels.astar import astar_grid
@@ -96,6 +114,7 @@ def astar_points(grid: Grid, start, goal) -> tuple[np.ndarray, int, float]:
     sc, sr = check_endpoint(grid, start, "start")
     gc, gr = check_endpoint(grid, goal, "goal")
     cols = grid.occ.shape[1]
+    warm_kernels()
     t0 = time.perf_counter()
     cells, _cost, expansions = astar_grid(grid.occ, sr * cols + sc, gr * cols + gc)
     elapsed = time.perf_counter() - t0

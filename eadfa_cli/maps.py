@@ -84,6 +84,9 @@ def load_text(path: Path, res: float = 1.0, origin=(0.0, 0.0), max_cells: int = 
     width = len(lines[0])
     rows = []
     for i, ln in enumerate(lines, start=1):
+        if not ln:
+            raise MapError(f"line {i} is blank (a text map has one row of cells per line, no blank lines)",
+                           source=str(path))
         if len(ln) != width:
             raise MapError(f"line {i} has {len(ln)} cells, line 1 has {width} (ragged rows)", source=str(path))
         row = []
@@ -104,6 +107,8 @@ def load_movingai(path: Path, res: float = 1.0, origin=(0.0, 0.0), max_cells: in
     """Moving AI ``.map``: ``.``/``G``/``S`` passable, ``@``/``O``/``T``/``W`` blocked."""
     text = _decode(path, _read_bytes(path))
     lines = text.splitlines()
+    if not any(ln.strip() == "map" for ln in lines):
+        raise MapError("missing 'map' line: not a Moving AI .map file", source=str(path))
     header: dict[str, str] = {}
     k = 0
     while k < len(lines) and lines[k].strip() != "map":
@@ -192,7 +197,15 @@ def _read_pgm(path: Path, data: bytes) -> np.ndarray:
         vals = data[i:].split()
         if len(vals) < w * h:
             raise MapError(f"truncated PGM: {len(vals)} of {w * h} pixels present", source=str(path))
-        img = np.array([int(v) for v in vals[: w * h]], dtype=np.int64).reshape(h, w)
+        nums = []
+        for n, v in enumerate(vals[: w * h], start=1):
+            if not v.isdigit():
+                raise MapError(f"pixel {n} is not a non-negative integer: {v.decode('latin-1')!r}",
+                               source=str(path))
+            nums.append(int(v))
+        img = np.array(nums, dtype=np.int64).reshape(h, w)
+    if img.size and int(img.max()) > maxval:
+        raise MapError(f"pixel value {int(img.max())} exceeds maxval {maxval}", source=str(path))
     if maxval != 255:
         img = np.round(img.astype(np.float64) * 255.0 / maxval)
     return img.astype(np.uint8)
@@ -209,16 +222,36 @@ def _read_image(path: Path) -> np.ndarray:
         img = np.asarray(iio.imread(data))
     except Exception as exc:
         raise MapError(f"not an image imageio can read ({type(exc).__name__})", source=str(path)) from None
-    if img.ndim == 3:
-        if img.shape[2] == 4:  # transparent pixels count as free
-            alpha = img[:, :, 3:4].astype(np.float64) / 255.0
-            img = img[:, :, :3] * alpha + 255.0 * (1.0 - alpha)
-        img = img[:, :, :3].mean(axis=2)
-    if img.ndim != 2:
+    if img.ndim not in (2, 3) or (img.ndim == 3 and img.shape[2] not in (1, 2, 3, 4)):
         raise MapError(f"unsupported image shape {img.shape}", source=str(path))
+    img = _to_255(path, img)
+    if img.ndim == 3:
+        if img.shape[2] in (2, 4):  # grey/colour + alpha: transparent pixels count as free
+            alpha = img[:, :, -1:] / 255.0
+            img = img[:, :, :-1] * alpha + 255.0 * (1.0 - alpha)
+        img = img.mean(axis=2)
+    return np.asarray(np.clip(np.round(img), 0, 255), dtype=np.uint8)
+
+
+def _to_255(path: Path, img: np.ndarray) -> np.ndarray:
+    """Pixel values as float64 on the 0..255 scale, whatever the image's sample type."""
+    if img.dtype == np.bool_:  # 1-bit images: True = white
+        return img.astype(np.float64) * 255.0
+    if img.dtype == np.uint8:
+        return img.astype(np.float64)
     if img.dtype == np.uint16:
-        img = img / 257.0
-    return np.asarray(np.round(img), dtype=np.uint8)
+        return img.astype(np.float64) / 257.0
+    if np.issubdtype(img.dtype, np.integer):  # e.g. int32 ("I" mode): 16-bit samples
+        lo, hi = (int(img.min()), int(img.max())) if img.size else (0, 0)
+        if lo < 0 or hi > 65535:
+            raise MapError(f"{img.dtype} pixel values {lo}..{hi} outside 0..65535", source=str(path))
+        return img.astype(np.float64) / 257.0
+    if np.issubdtype(img.dtype, np.floating):
+        f = img.astype(np.float64)
+        if not np.isfinite(f).all() or (f.size and (f.min() < 0.0 or f.max() > 1.0)):
+            raise MapError("floating-point image values must be finite and in 0..1", source=str(path))
+        return f * 255.0
+    raise MapError(f"unsupported pixel type {img.dtype}", source=str(path))
 
 
 def load_image(path: Path, res: float = 1.0, origin=(0.0, 0.0), threshold: float = 0.5,
@@ -250,8 +283,8 @@ def load_ros(path: Path, unknown_blocked: bool = True, max_cells: int = MAX_CELL
         res = float(doc["resolution"])
     except (TypeError, ValueError):
         raise MapError(f"resolution {doc['resolution']!r} is not a number", source=str(path)) from None
-    if not math.isfinite(res) or res <= 0:
-        raise MapError(f"resolution must be a positive number, got {doc['resolution']!r}", source=str(path))
+    if not math.isfinite(res) or res < 1e-6:
+        raise MapError(f"resolution must be a number >= 1e-6 m, got {doc['resolution']!r}", source=str(path))
     origin = doc["origin"]
     if (not isinstance(origin, list) or len(origin) not in (2, 3)
             or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in origin)):
@@ -366,12 +399,14 @@ class ScenProblem:
 
     @property
     def tolerance(self) -> float:
-        """Half a unit of the last printed digit; files print 8 decimals or 6 significant digits."""
+        """One unit of the last printed digit. Files print 8 decimals or 6 significant digits,
+        and the 6-digit ones truncate rather than round (AcrosstheCape: 234.76450 is printed
+        234.764), so half a unit would reject correct lengths."""
         t = self.optimal_text
         decimals = len(t.split(".", 1)[1]) if "." in t else 0
-        tol = 0.5 * 10.0 ** (-decimals)
+        tol = 10.0 ** (-decimals)
         if self.optimal > 0:
-            tol = min(tol, 0.5 * 10.0 ** (math.floor(math.log10(self.optimal)) - 5))
+            tol = min(tol, 10.0 ** (math.floor(math.log10(self.optimal)) - 5))
         return tol + 1e-9 * max(1.0, self.optimal)
 
 

@@ -4,17 +4,18 @@ from __future__ import annotations
 
 
 def load_world(scenario, overrides, extra):
-    """(Scenario, raw dict, Grid) with inflation applied."""
+    """(Scenario, raw dict, Grid with inflation applied, Grid as loaded)."""
+    from .. import registry
     from ..config import load_scenario, resolve_map_path
     from ..maps import inflate, load_map
 
     scn, raw = load_scenario(scenario, overrides, extra)
+    registry.discover(scn.plugins.modules)
     path = resolve_map_path(scn, raw["_base_dir"])
     m = scn.map
     grid = load_map(path, m.format, res=m.resolution, origin=m.origin, unknown_blocked=m.unknown_as_blocked,
                     image_threshold=m.image_threshold, max_cells=m.max_cells)
-    grid = inflate(grid, m.inflation_radius)
-    return scn, raw, grid
+    return scn, raw, inflate(grid, m.inflation_radius), grid
 
 
 def stage_rows(result) -> list[dict]:

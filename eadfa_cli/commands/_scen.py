@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 import time
 from pathlib import Path
 
@@ -44,12 +43,15 @@ def check_scen(grid, problems) -> list[dict]:
 
 def run_scen(map_path: Path, scen_path: Path, limit: int | None, as_json: bool, overrides: list[str]) -> int:
     from .. import __version__
+    from ..config import load_scenario
     from ..maps import load_map, read_scen
 
+    scn, _ = load_scenario(None, overrides)  # validates --set; map.max_cells etc. apply
     problems = read_scen(scen_path)
     if limit is not None:
         problems = problems[:limit]
-    grid = load_map(map_path, "movingai" if map_path.suffix == ".map" else "auto")
+    fmt = scn.map.format if scn.map.format != "auto" else ("movingai" if map_path.suffix == ".map" else "auto")
+    grid = load_map(map_path, fmt, max_cells=scn.map.max_cells)
     t0 = time.perf_counter()
     recs = check_scen(grid, problems)
     total_s = time.perf_counter() - t0

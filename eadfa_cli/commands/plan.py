@@ -95,9 +95,9 @@ def _run_plan(scenario, map_file, start, goal, optimizers, overrides, as_json, p
         extra["start"] = start
     if goal:
         extra["goal"] = goal
-    if plot:
+    if plot is not None:
         check_output_path(plot, "--plot")
-    scn, raw, grid = load_world(scenario, overrides, extra)
+    scn, _raw, grid, loaded = load_world(scenario, overrides, extra)
     from ..errors import ConfigError
     from ..global_planner import plan as run_planner
 
@@ -111,10 +111,10 @@ def _run_plan(scenario, map_file, start, goal, optimizers, overrides, as_json, p
             raise ConfigError("empty optimiser chain (use 'none' for A* only)", source="--optimizers")
     result = run_planner(grid, scn.start, scn.goal, scn.global_planner, scn.robot, chain)
     rows = stage_rows(result)
-    if plot:
+    if plot is not None:
         from ..render.plot import plot_plan
 
-        plot_plan(grid, result, plot, title=scn.name)
+        plot_plan(grid, result, plot, title=scn.name, loaded=loaded)
     if as_json:
         doc = {
             "version": __version__,

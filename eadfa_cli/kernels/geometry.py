@@ -7,8 +7,6 @@ occupied, so the map border is a wall at distance ``min(x-ox, X1-x, y-oy, Y1-y)`
 
 import math
 
-
-
 from ._jit import njit
 
 

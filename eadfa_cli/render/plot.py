@@ -10,7 +10,7 @@ _STAGE_STYLE = [("#888888", "--", 1.2), ("#1f77b4", "-", 1.6), ("#2ca02c", "-", 
                 ("#9467bd", "-", 1.6), ("#ff7f0e", "-", 1.6)]
 
 
-def _figure(grid, ax=None):
+def _figure(grid, loaded=None):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -18,10 +18,14 @@ def _figure(grid, ax=None):
 
     rows, cols = grid.shape
     aspect = rows / cols
-    fig, ax = plt.subplots(figsize=(8, max(3.0, min(12.0, 8 * aspect))))
+    fig, ax = plt.subplots(figsize=(10.5, max(3.0, min(12.0, 7.5 * aspect))))
     x0, y0 = grid.origin
     # occ row 0 is the bottom: origin="lower" keeps the world frame (y up)
-    ax.imshow(grid.occ, cmap="gray_r", origin="lower", vmin=0, vmax=1.6, interpolation="nearest",
+    # inflated margin (blocked for the planner, free on the map) drawn lighter than obstacles
+    shade = grid.occ.astype(np.float64)
+    if loaded is not None and loaded is not grid:
+        shade = np.where(loaded.occ != 0, 1.0, np.where(grid.occ != 0, 0.35, 0.0))
+    ax.imshow(shade, cmap="gray_r", origin="lower", vmin=0, vmax=1.6, interpolation="nearest",
               extent=(x0, x0 + cols * grid.res, y0, y0 + rows * grid.res))
     if max(rows, cols) <= 60:
         ax.set_xticks(np.arange(x0, x0 + cols * grid.res + 1e-9, grid.res * max(1, cols // 20)))
@@ -32,10 +36,11 @@ def _figure(grid, ax=None):
     return fig, ax
 
 
-def plot_plan(grid, result, path, title: str = "") -> None:
+def plot_plan(grid, result, path, title: str = "", loaded=None) -> None:
+    """The map (inflation margin lighter) with every stage's path, Start and Target."""
     import matplotlib.pyplot as plt
 
-    fig, ax = _figure(grid)
+    fig, ax = _figure(grid, loaded)
     for i, st in enumerate(result.stages):
         color, ls, lw = _STAGE_STYLE[i % len(_STAGE_STYLE)]
         p = st.points
@@ -43,7 +48,7 @@ def plot_plan(grid, result, path, title: str = "") -> None:
                 label=f"{st.name}: {st.stats.length:.2f} m, {st.stats.transition_points} pts")
     ax.plot(*result.start, "s", color="#2ca02c", ms=9, label="Start")
     ax.plot(*result.goal, "*", color="#d62728", ms=13, label="Target")
-    ax.legend(loc="best", fontsize=8, framealpha=0.85)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, framealpha=0.9)
     ax.set_title(title)
     fig.tight_layout()
     with atomic_path(path, "--plot") as tmp:

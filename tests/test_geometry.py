@@ -1,0 +1,88 @@
+"""Clearance kernels and the clearance field against brute-force twins (SPEC §1 geometry)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import reference as ref
+from conftest import random_occ
+
+from eadfa_cli.kernels import geometry as geo
+from eadfa_cli.maps import clearance_field, inflate
+from eadfa_cli.types import Grid
+
+
+def random_segment(rng, rows, cols, res, ox, oy):
+    a = (ox + rng.uniform(0, cols * res), oy + rng.uniform(0, rows * res))
+    if rng.random() < 0.2:  # axis-aligned and degenerate cases
+        b = (a[0], oy + rng.uniform(0, rows * res)) if rng.random() < 0.5 else a
+    else:
+        b = (ox + rng.uniform(0, cols * res), oy + rng.uniform(0, rows * res))
+    return a, b
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_segment_clearance_matches_brute_force(seed):
+    rng = np.random.default_rng(seed)
+    rows, cols = int(rng.integers(3, 14)), int(rng.integers(3, 14))
+    res = float(rng.choice([1.0, 0.5, 0.05]))
+    ox, oy = float(rng.uniform(-3, 3)), float(rng.uniform(-3, 3))
+    occ = random_occ(rng, rows, cols, 0.25)
+    for _ in range(5):
+        a, b = random_segment(rng, rows, cols, res, ox, oy)
+        want = ref.segment_clearance(occ.tolist(), res, ox, oy, a, b)
+        got = geo.segment_clearance(occ, res, ox, oy, a[0], a[1], b[0], b[1], 1e9, -1.0)
+        assert got == pytest.approx(want, abs=1e-7)
+        # a cap limits the band but never the answer below it
+        cap = 0.6 * res
+        got_cap = geo.segment_clearance(occ, res, ox, oy, a[0], a[1], b[0], b[1], cap, -1.0)
+        assert got_cap == pytest.approx(min(want, cap), abs=1e-7)
+
+
+@pytest.mark.parametrize("seed", range(25))
+def test_segment_clear_agrees_with_exact_clearance(seed):
+    rng = np.random.default_rng(100 + seed)
+    rows, cols = 12, 12
+    occ = random_occ(rng, rows, cols, 0.2)
+    grid = Grid(occ=occ, res=1.0)
+    field = clearance_field(grid)
+    for _ in range(8):
+        a, b = random_segment(rng, rows, cols, 1.0, 0.0, 0.0)
+        d_th = float(rng.uniform(0.05, 1.2))
+        exact = ref.segment_clearance(occ.tolist(), 1.0, 0.0, 0.0, a, b)
+        got = geo.segment_clear(occ, field, 1.0, 0.0, 0.0, a[0], a[1], b[0], b[1], d_th)
+        if abs(exact - d_th) > 1e-6:
+            assert got == (exact >= d_th)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_clearance_field_matches_brute_force(seed):
+    rng = np.random.default_rng(200 + seed)
+    rows, cols = int(rng.integers(2, 12)), int(rng.integers(2, 12))
+    res = float(rng.choice([1.0, 0.05]))
+    occ = random_occ(rng, rows, cols, 0.2)
+    got = clearance_field(Grid(occ=occ, res=res))
+    want = np.array(ref.clearance_field(occ.tolist(), res))
+    np.testing.assert_allclose(got, want, atol=1e-9)
+
+
+def test_field_values_on_a_known_layout():
+    occ = np.zeros((5, 5), np.uint8)
+    occ[2, 2] = 1
+    f = clearance_field(Grid(occ=occ, res=1.0))
+    assert f[2, 2] == 0.0
+    assert f[2, 3] == pytest.approx(0.5)  # orthogonal neighbour: half a cell to the square
+    assert f[3, 3] == pytest.approx(np.hypot(0.5, 0.5))  # diagonal: to the corner
+    assert f[0, 0] == pytest.approx(0.5)  # the border is a wall
+
+
+def test_inflation_blocks_cells_within_radius():
+    occ = np.zeros((9, 9), np.uint8)
+    occ[4, 4] = 1
+    g = inflate(Grid(occ=occ, res=1.0), 1.2)
+    # centres within 1.2 m of the square (or the border) are blocked, others free
+    f = clearance_field(Grid(occ=occ, res=1.0))
+    assert np.array_equal(g.occ.astype(bool), (occ != 0) | (f < 1.2))
+    assert g.occ[4, 5] == 1 and g.occ[5, 5] == 1  # 0.5 m and 0.71 m from the square
+    assert g.occ[4, 6] == 0  # 1.5 m away
+    assert g.occ[0, 4] == 1 and g.occ[1, 4] == 0  # border: 0.5 m vs 1.5 m
