@@ -1,0 +1,100 @@
+"""Plain-Python twin of ``eadfa_cli.kernels.rollout.dwa_rollouts``, written for clarity.
+
+Brute force: every pose is measured against every blocked square, the map border and every
+dynamic square; no band scans, no caps except the final saturation at ``cap``.
+Conventions (window sampling, pose numbering, update order) are those of the kernel's module
+docstring; this file restates them in the most literal form.
+"""
+
+from __future__ import annotations
+
+import math
+
+TOL = 1e-9
+
+
+def window_axis(cur, lim_lo, lim_hi, acc, dt, step):
+    """lo, lo+step, ... (integer multiples), then hi itself unless already within TOL (the last
+    sample is then replaced by hi); values within TOL of zero become exactly zero."""
+    lo = max(lim_lo, cur - acc * dt)
+    hi = min(lim_hi, cur + acc * dt)
+    if lo > hi:  # the state lies outside the limits: the one reachable value nearest them
+        return [cur - acc * dt if cur - acc * dt > lim_hi else cur + acc * dt]
+    values = [lo]
+    i = 1
+    while step > 0 and lo + i * step <= hi + TOL:
+        values.append(lo + i * step)
+        i += 1
+    if hi - values[-1] > TOL:
+        values.append(hi)
+    else:
+        values[-1] = hi
+    return [0.0 if abs(s) <= TOL else s for s in values]  # an exact straight candidate
+
+
+def point_box(px, py, x0, y0, x1, y1):
+    dx = max(x0 - px, 0.0, px - x1)
+    dy = max(y0 - py, 0.0, py - y1)
+    return math.hypot(dx, dy)
+
+
+def static_clearance(occ, res, ox, oy, px, py):
+    rows, cols = len(occ), len(occ[0])
+    best = max(0.0, min(px - ox, ox + cols * res - px, py - oy, oy + rows * res - py))
+    for r in range(rows):
+        for c in range(cols):
+            if occ[r][c]:
+                best = min(best, point_box(px, py, ox + c * res, oy + r * res,
+                                           ox + (c + 1) * res, oy + (r + 1) * res))
+    return best
+
+
+def dynamic_clearance(obstacles, mode, px, py, t):
+    """obstacles: list of (x, y, vx, vy, half side) at time 0."""
+    best = math.inf
+    if mode == 0:
+        return best
+    for cx, cy, vx, vy, h in obstacles:
+        if mode == 2:
+            cx, cy = cx + vx * t, cy + vy * t
+        best = min(best, point_box(px, py, cx - h, cy - h, cx + h, cy + h))
+    return best
+
+
+def rollouts(occ, res, ox, oy, state, limits, dt, predict_time, radius, cap, obstacles, mode):
+    """state = (x, y, theta, v_c, w_c); limits = dict(v_min, v_max, w_max, a_v, a_w, v_res, w_res).
+
+    Returns a list of dicts, one per candidate (v outer, w inner), with the kernel's outputs and
+    the poses 0..n under "traj".
+    """
+    x0, y0, th0, v_c, w_c = state
+    vs = window_axis(v_c, limits["v_min"], limits["v_max"], limits["a_v"], dt, limits["v_res"])
+    ws = window_axis(w_c, -limits["w_max"], limits["w_max"], limits["a_w"], dt, limits["w_res"])
+    n = max(1, int(math.floor(predict_time / dt + 0.5)))
+    out = []
+    for v in vs:
+        for w in ws:
+            x, y, th = x0, y0, th0
+            traj = [(x, y, th)]
+            static, dynamic, combined = [], [], []
+            for j in range(1, n + 1):
+                x += v * dt * math.cos(th)  # x and y move along the old heading
+                y += v * dt * math.sin(th)
+                th += w * dt
+                traj.append((x, y, th))
+                s = min(static_clearance(occ, res, ox, oy, x, y), cap)
+                d = min(dynamic_clearance(obstacles, mode, x, y, j * dt), cap)
+                static.append(s)
+                dynamic.append(d)
+                combined.append(min(s, d))
+            contacts = [j for j, c in enumerate(combined, start=1) if c - radius <= 0]
+            out.append(dict(
+                v=v, w=w, end=(x, y, th),
+                end_gap=combined[-1] - radius,
+                min_gap=min(combined) - radius,
+                static_gap=min(static) - radius,
+                dynamic_gap=min(dynamic) - radius,
+                first_contact=contacts[0] if contacts else -1,
+                traj=traj,
+            ))
+    return out

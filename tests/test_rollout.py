@@ -1,0 +1,299 @@
+"""The DWA rollout kernel (SPEC §4, §6) against its brute-force twin, and its behaviour."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import reference_dwa as ref
+from conftest import random_occ
+
+from eadfa_cli.kernels import rollout as ro
+
+DEG = math.pi / 180.0
+PAPER = dict(v_min=0.0, v_max=0.8, w_max=40 * DEG, a_v=0.2, a_w=50 * DEG, v_res=0.01, w_res=1 * DEG)
+FIELDS = ("v", "w", "end", "end_gap", "min_gap", "static_gap", "dynamic_gap", "first_contact", "traj")
+
+
+def run(occ, res, ox, oy, state, limits, dt, predict_time, radius, cap, obstacles=(), mode=0,
+        want_traj=True):
+    obs = np.asarray(obstacles, float).reshape(-1, 5)
+    cols = [np.ascontiguousarray(obs[:, k]) for k in range(5)]
+    lim = limits
+    out = ro.dwa_rollouts(occ, res, ox, oy, *state,
+                          lim["v_min"], lim["v_max"], lim["w_max"], lim["a_v"], lim["a_w"],
+                          lim["v_res"], lim["w_res"], dt, predict_time, radius, cap,
+                          *cols, mode, want_traj)
+    return dict(zip(FIELDS, out))
+
+
+def twin(occ, res, ox, oy, state, limits, dt, predict_time, radius, cap, obstacles=(), mode=0):
+    rows = ref.rollouts(occ.tolist(), res, ox, oy, state, limits, dt, predict_time, radius, cap,
+                        [tuple(o) for o in obstacles], mode)
+    return {k: np.array([r[k] for r in rows]) for k in FIELDS}
+
+
+def random_case(seed):
+    rng = np.random.default_rng(seed)
+    rows, cols = int(rng.integers(5, 15)), int(rng.integers(5, 15))
+    res = float(rng.choice([1.0, 0.5, 0.25]))
+    ox, oy = float(rng.uniform(-3, 3)), float(rng.uniform(-3, 3))
+    occ = random_occ(rng, rows, cols, float(rng.uniform(0.03, 0.25)))
+    v_max = float(rng.uniform(0.3, 1.0))
+    v_min = float(rng.choice([0.0, -0.2]))
+    w_max = float(rng.uniform(10, 60)) * DEG
+    dt = float(rng.choice([0.1, 0.2]))
+    limits = dict(v_min=v_min, v_max=v_max, w_max=w_max,
+                  a_v=float(rng.uniform(0.05, 0.5)), a_w=float(rng.uniform(10, 80)) * DEG,
+                  v_res=float(rng.uniform(0.01, 0.05)), w_res=float(rng.uniform(2, 8)) * DEG)
+    # states sometimes at a limit, so the window clips on one side
+    v_c = float(rng.choice([v_min, v_max, rng.uniform(v_min, v_max)]))
+    w_c = float(rng.choice([-w_max, w_max, rng.uniform(-w_max, w_max)]))
+    # mostly from inside a free cell, sometimes from anywhere (in a wall, off the map)
+    free = np.argwhere(occ == 0)
+    if free.size and rng.random() < 0.85:
+        r, c = free[rng.integers(len(free))]
+        px, py = ox + (c + rng.uniform(0.2, 0.8)) * res, oy + (r + rng.uniform(0.2, 0.8)) * res
+    else:
+        px, py = ox + rng.uniform(-0.5, cols * res + 0.5), oy + rng.uniform(-0.5, rows * res + 0.5)
+    state = (float(px), float(py), float(rng.uniform(-math.pi, math.pi)), v_c, w_c)
+    k = int(rng.integers(0, 5))
+    obstacles = [(state[0] + float(rng.uniform(-3, 3)), state[1] + float(rng.uniform(-3, 3)),
+                  float(rng.uniform(-0.8, 0.8)), float(rng.uniform(-0.8, 0.8)),
+                  float(rng.uniform(0.1, 0.5))) for _ in range(k)]
+    radius = float(rng.uniform(0.05, 0.3)) * res
+    cap = radius + float(rng.uniform(0.2, 3.0))
+    return dict(occ=occ, res=res, ox=ox, oy=oy, state=state, limits=limits, dt=dt,
+                predict_time=float(rng.uniform(0.5, 2.0)), radius=radius, cap=cap,
+                obstacles=obstacles, mode=int(rng.integers(0, 3)))
+
+
+def assert_same(got, want):
+    assert got["v"].shape == want["v"].shape  # same candidates, same order
+    assert got["traj"].shape == want["traj"].shape
+    for k in FIELDS:
+        if k == "first_contact":
+            np.testing.assert_array_equal(got[k], want[k])
+        else:
+            np.testing.assert_allclose(got[k], want[k], rtol=0, atol=1e-9, err_msg=k)
+
+
+def scan_path_used(case):
+    """True when the kernel scans cells for this case instead of using its local square list."""
+    vs = ro.window_samples(case["state"][3], case["limits"]["v_min"], case["limits"]["v_max"],
+                           case["limits"]["a_v"], case["dt"], case["limits"]["v_res"])
+    v_abs = float(np.max(np.abs(vs)))
+    n = ro.n_poses(case["predict_time"], case["dt"])
+    _near, m, _reach = ro.local_squares(case["occ"], case["res"], case["ox"], case["oy"],
+                                        case["state"][0], case["state"][1], v_abs, n,
+                                        case["dt"], case["cap"])
+    return m < 0
+
+
+@pytest.mark.parametrize("seed", range(36))
+def test_kernel_matches_twin_on_random_cases(seed):
+    case = random_case(seed)
+    assert_same(run(**case), twin(**case))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_kernel_matches_twin_when_scanning_cells(seed):
+    # fine, dense maps: too many squares nearby for the list, so each pose scans cells
+    case = random_case(1000 + seed)
+    rng = np.random.default_rng(seed)
+    case.update(res=0.1, occ=random_occ(rng, 30, 30, 0.35), ox=0.0, oy=0.0, cap=case["radius"] + 0.3)
+    case["limits"].update(v_max=0.8, v_res=0.05, w_res=10 * DEG)  # few candidates: slow twin
+    case.update(dt=0.1, predict_time=2.0)
+    case["state"] = (1.4 + float(rng.uniform(0, 0.2)), 1.5, *case["state"][2:])
+    case["obstacles"] = [(1.0, 1.5, 0.3, -0.2, 0.2)]
+    assert scan_path_used(case)
+    assert_same(run(**case), twin(**case))
+
+
+def test_static_clearance_scan_matches_brute_force():
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        rows, cols = int(rng.integers(2, 12)), int(rng.integers(2, 12))
+        res = float(rng.choice([1.0, 0.3]))
+        occ = random_occ(rng, rows, cols, 0.3)
+        px, py = rng.uniform(-0.5, cols * res + 0.5), rng.uniform(-0.5, rows * res + 0.5)
+        cap = float(rng.uniform(0.1, 4.0))
+        want = min(cap, ref.static_clearance(occ.tolist(), res, 0.0, 0.0, px, py))
+        assert ro.static_clearance(occ, res, 0.0, 0.0, px, py, cap) == pytest.approx(want, abs=1e-12)
+
+
+# --- the window -------------------------------------------------------------------------------
+
+
+def test_window_at_v_max_stays_below_it_and_includes_both_ends():
+    vs = ro.window_samples(0.8, 0.0, 0.8, 0.2, 0.1, 0.01)
+    assert vs.max() == 0.8 and vs.min() == pytest.approx(0.78)
+    np.testing.assert_allclose(vs, [0.78, 0.79, 0.8], atol=1e-12)
+    assert np.all(vs <= 0.8)
+
+
+def test_window_clipped_at_v_min_starts_exactly_there():
+    vs = ro.window_samples(0.01, 0.0, 0.8, 0.2, 0.1, 0.01)  # v_c - a_v*dt = -0.01 < v_min
+    assert vs[0] == 0.0 and vs[-1] == pytest.approx(0.03)
+    np.testing.assert_allclose(vs, [0.0, 0.01, 0.02, 0.03], atol=1e-12)
+
+
+def test_window_appends_the_upper_end_when_the_step_does_not_divide_it():
+    vs = ro.window_samples(0.0125, 0.0, 0.8, 0.125, 0.1, 0.01)  # [0, 0.025]
+    np.testing.assert_allclose(vs, [0.0, 0.01, 0.02, 0.025], atol=1e-12)
+    assert vs[-1] == 0.025
+
+
+def test_turn_window_is_symmetric_at_the_paper_sampling():
+    ws = ro.window_samples(0.0, -PAPER["w_max"], PAPER["w_max"], PAPER["a_w"], 0.1, PAPER["w_res"])
+    assert ws.size == 11  # +-5 deg/s at 1 deg/s
+    assert ws[5] == 0.0  # an exactly straight candidate, not -5 deg + 5 * 1 deg
+    np.testing.assert_allclose(ws, -ws[::-1], atol=1e-12)
+    assert ws[0] == pytest.approx(-5 * DEG) and ws[-1] == pytest.approx(5 * DEG)
+    assert np.all(np.diff(ws) > 0)
+
+
+def test_turn_window_clipped_at_w_max():
+    w_max = PAPER["w_max"]
+    ws = ro.window_samples(w_max, -w_max, w_max, PAPER["a_w"], 0.1, PAPER["w_res"])
+    assert ws[-1] == w_max and np.all(ws <= w_max) and ws[0] == pytest.approx(w_max - 5 * DEG)
+
+
+def test_state_outside_the_limits_gives_the_nearest_reachable_value():
+    np.testing.assert_allclose(ro.window_samples(1.0, 0.0, 0.8, 0.2, 0.1, 0.01), [0.98])
+    np.testing.assert_allclose(ro.window_samples(-0.5, 0.0, 0.8, 0.2, 0.1, 0.01), [-0.48])
+
+
+def test_candidates_are_the_window_product_v_outer_w_inner():
+    occ = np.zeros((10, 10), np.uint8)
+    out = run(occ, 1.0, 0.0, 0.0, (5.0, 5.0, 0.0, 0.4, 0.0), PAPER, 0.1, 3.0, 0.4, 1.5)
+    vs = ro.window_samples(0.4, 0.0, 0.8, 0.2, 0.1, 0.01)
+    ws = ro.window_samples(0.0, -PAPER["w_max"], PAPER["w_max"], PAPER["a_w"], 0.1, PAPER["w_res"])
+    assert out["v"].size == vs.size * ws.size == 5 * 11
+    np.testing.assert_array_equal(out["v"], np.repeat(vs, ws.size))
+    np.testing.assert_array_equal(out["w"], np.tile(ws, vs.size))
+
+
+# --- rollouts ---------------------------------------------------------------------------------
+
+
+def test_pose_count_and_trajectory_layout():
+    occ = np.zeros((10, 10), np.uint8)
+    out = run(occ, 1.0, 0.0, 0.0, (5.0, 5.0, 0.3, 0.4, 0.0), PAPER, 0.1, 3.0, 0.4, 1.5)
+    assert ro.n_poses(3.0, 0.1) == 30
+    assert out["traj"].shape == (55, 31, 3)
+    np.testing.assert_array_equal(out["traj"][:, 0], np.tile([5.0, 5.0, 0.3], (55, 1)))
+    np.testing.assert_array_equal(out["traj"][:, -1], out["end"])
+    lean = run(occ, 1.0, 0.0, 0.0, (5.0, 5.0, 0.3, 0.4, 0.0), PAPER, 0.1, 3.0, 0.4, 1.5, want_traj=False)
+    assert lean["traj"].shape == (0, 31, 3)
+    np.testing.assert_array_equal(lean["end"], out["end"])
+
+
+def test_straight_rollout_end_point():
+    occ = np.zeros((20, 20), np.uint8)
+    th = 0.7
+    out = run(occ, 1.0, 0.0, 0.0, (5.0, 6.0, th, 0.4, 0.0), PAPER, 0.1, 3.0, 0.4, 1.5)
+    i = int(np.flatnonzero((out["w"] == 0.0) & np.isclose(out["v"], 0.4))[0])
+    np.testing.assert_allclose(out["end"][i], [5.0 + 1.2 * math.cos(th), 6.0 + 1.2 * math.sin(th), th],
+                               atol=1e-12)
+
+
+def test_update_moves_along_the_old_heading_then_turns():
+    occ = np.zeros((20, 20), np.uint8)
+    lim = dict(PAPER, v_min=0.5, v_max=0.5, w_max=1.0, a_w=0.0)
+    out = run(occ, 1.0, 0.0, 0.0, (5.0, 5.0, 0.0, 0.5, 1.0), lim, 0.1, 0.1, 0.4, 1.5)
+    np.testing.assert_allclose(out["end"][0], [5.05, 5.0, 0.1], atol=1e-15)  # x, y, then theta
+
+
+def wall_case(v=0.5):
+    occ = np.zeros((20, 20), np.uint8)
+    occ[:, 12] = 1  # wall square x in [12, 13)
+    lim = dict(PAPER, v_min=v, v_max=v, w_max=0.0)
+    return occ, lim
+
+
+def test_pose_inside_a_wall_gives_contact_at_the_right_pose():
+    occ, lim = wall_case()
+    out = run(occ, 1.0, 0.0, 0.0, (10.02, 10.5, 0.0, 0.5, 0.0), lim, 0.1, 4.0, 0.4, 1.5)
+    assert out["v"].size == 1
+    # x_j = 10.02 + 0.05 j: gap = 12 - x_j - 0.4 <= 0 first at j = 32; inside the wall from j = 40
+    assert out["first_contact"][0] == 32
+    assert out["traj"][0, 32, 0] - 10.02 == pytest.approx(1.6)
+    assert out["end_gap"][0] == pytest.approx(-0.4) and out["min_gap"][0] == pytest.approx(-0.4)
+    assert out["static_gap"][0] == pytest.approx(-0.4)
+    assert out["dynamic_gap"][0] == pytest.approx(1.5 - 0.4)  # mode 0: nothing dynamic
+    short = run(occ, 1.0, 0.0, 0.0, (10.02, 10.5, 0.0, 0.5, 0.0), lim, 0.1, 3.0, 0.4, 1.5)
+    assert short["first_contact"][0] == -1  # ends at x = 11.52, 0.08 m clear
+    assert short["min_gap"][0] == pytest.approx(12 - 11.52 - 0.4)
+
+
+def test_current_pose_is_not_part_of_the_minimum():
+    occ, lim = wall_case(v=-0.5)
+    lim = dict(lim, v_min=-0.5)
+    # start touching the wall, back away from it
+    out = run(occ, 1.0, 0.0, 0.0, (11.7, 10.5, 0.0, -0.5, 0.0), lim, 0.1, 1.0, 0.4, 1.5)
+    assert out["first_contact"][0] == 1  # 12 - 11.65 = 0.35 <= 0.4
+    out = run(occ, 1.0, 0.0, 0.0, (11.55, 10.5, 0.0, -0.5, 0.0), lim, 0.1, 1.0, 0.4, 1.5)
+    assert out["first_contact"][0] == -1  # pose 0 at 0.45 - 0.4 would count; pose 1 is at 0.5
+    assert out["min_gap"][0] == pytest.approx(12 - 11.5 - 0.4)
+
+
+def test_leaving_the_map_is_a_contact():
+    occ = np.zeros((10, 10), np.uint8)
+    lim = dict(PAPER, v_min=0.8, v_max=0.8, w_max=0.0)
+    out = run(occ, 1.0, 0.0, 0.0, (8.5, 5.0, 0.0, 0.8, 0.0), lim, 0.1, 3.0, 0.4, 1.5)
+    assert out["end_gap"][0] == pytest.approx(-0.4)
+    assert out["first_contact"][0] == 14  # the border x = 10 is a wall: 8.5 + 0.08 j >= 9.6
+    assert out["static_gap"][0] == pytest.approx(-0.4)
+
+
+def test_saturation_at_the_cap_in_the_open():
+    occ = np.zeros((30, 30), np.uint8)
+    out = run(occ, 1.0, 0.0, 0.0, (15.0, 15.0, 0.0, 0.4, 0.0), PAPER, 0.1, 3.0, 0.4, 2.0)
+    np.testing.assert_array_equal(out["end_gap"], np.full(55, 2.0 - 0.4))
+    np.testing.assert_array_equal(out["min_gap"], np.full(55, 2.0 - 0.4))
+    assert np.all(out["first_contact"] == -1)
+
+
+# --- dynamic obstacles ------------------------------------------------------------------------
+
+
+def crossing(vy):
+    """A robot driving +x along y = 10 and a square ahead of it, moving at (0, vy)."""
+    occ = np.zeros((20, 20), np.uint8)
+    lim = dict(PAPER, v_min=0.5, v_max=0.5, w_max=0.0)
+    obstacle = [(11.0, 12.0, 0.0, vy, 0.4)]  # x in [10.6, 11.4]; the robot passes x = 11 at 2 s
+    return lambda mode: run(occ, 1.0, 0.0, 0.0, (10.0, 10.0, 0.0, 0.5, 0.0), lim, 0.1, 3.0, 0.4,
+                            2.0, obstacle, mode)
+
+
+def test_predictive_and_current_differ_for_a_moving_obstacle():
+    cross = crossing(-1.0)
+    now, pred, off = cross(1), cross(2), cross(0)
+    # current: the square stays at y in [11.6, 12.4]; predictive: it drives through y = 10
+    assert now["dynamic_gap"][0] == pytest.approx(1.6 - 0.4)
+    assert pred["dynamic_gap"][0] == pytest.approx(-0.4)
+    assert pred["first_contact"][0] > 0 and now["first_contact"][0] == -1
+    assert pred["static_gap"][0] == now["static_gap"][0] > 0  # the contact is dynamic only
+    assert off["dynamic_gap"][0] == pytest.approx(2.0 - 0.4)  # mode 0 ignores it
+    np.testing.assert_array_equal(off["min_gap"], off["static_gap"])
+
+
+def test_predictive_and_current_agree_for_a_standing_obstacle():
+    cross = crossing(0.0)
+    now, pred = cross(1), cross(2)
+    for k in FIELDS:
+        np.testing.assert_array_equal(now[k], pred[k])
+    assert now["dynamic_gap"][0] == pytest.approx(1.6 - 0.4)
+
+
+def test_dynamic_first_contact_pose():
+    occ = np.zeros((20, 20), np.uint8)
+    lim = dict(PAPER, v_min=0.0, v_max=0.0, w_max=0.0)
+    # a standing robot, a square approaching at 1 m/s; its edge is 1.65 - t from the robot
+    ob = [(12.05, 10.0, -1.0, 0.0, 0.4)]
+    out = run(occ, 1.0, 0.0, 0.0, (10.0, 10.0, 0.0, 0.0, 0.0), lim, 0.1, 3.0, 0.4, 2.0, ob, 2)
+    assert out["first_contact"][0] == 13  # 1.65 - t <= 0.4 from t = 1.25 s: pose 13
+    assert out["dynamic_gap"][0] == pytest.approx(-0.4)
+    assert out["end_gap"][0] == pytest.approx(10.0 - (12.05 - 3.0 + 0.4) - 0.4)  # it has passed
