@@ -6,10 +6,10 @@ Every error the user can cause is an ``EadfaError``: one line on stderr, the exi
 
 from __future__ import annotations
 
+import importlib
 import os
 import sys
 
-import click
 import typer
 
 from . import __version__
@@ -50,14 +50,14 @@ def error_line(msg: str) -> None:
 
 
 def _click_exceptions():
-    """typer >= 0.2x vendors click as ``typer._click``; older typer uses click itself."""
-    mods = [click.exceptions]
-    try:
-        from typer._click import exceptions as vendored
-
-        mods.append(vendored)
-    except ImportError:  # pragma: no cover - older typer
-        pass
+    """Newer typer vendors click as ``typer._click`` (and does not install click); older typer
+    uses click itself. Catch whichever of the two is present."""
+    mods = []
+    for name in ("typer._click.exceptions", "click.exceptions"):
+        try:
+            mods.append(importlib.import_module(name))
+        except ImportError:
+            pass
     def pick(name):
         return tuple(getattr(m, name) for m in mods if hasattr(m, name))
 

@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .errors import ConfigError, InputFileError
 
@@ -43,6 +43,100 @@ class MapConfig(_Model):
 class RobotConfig(_Model):
     radius: float = Field(0.4, gt=0, description="m (the paper's robot is 0.8 m across)")
     safety_distance: float = Field(0.75, gt=0, description="d_safe, m")
+    v_min: float = Field(0.0, ge=0, description="m/s")
+    v_max: float = Field(0.8, gt=0, description="m/s")
+    w_max_deg: float = Field(40.0, gt=0, le=720, description="deg/s")
+    a_v: float = Field(0.2, gt=0, description="linear acceleration limit, m/s^2")
+    a_w_deg: float = Field(50.0, gt=0, description="angular acceleration limit, deg/s^2")
+
+    @model_validator(mode="after")
+    def _speeds(self):
+        if self.v_min > self.v_max:
+            raise ValueError(f"v_min {self.v_min} exceeds v_max {self.v_max}")
+        return self
+
+
+class LocalPlannerConfig(_Model):
+    dt: float = Field(0.1, gt=0, le=1.0, description="control cycle, s")
+    predict_time: float = Field(3.0, gt=0, le=30.0, description="rollout horizon, s")
+    v_res: float = Field(0.01, gt=0, description="m/s")
+    w_res_deg: float = Field(1.0, gt=0, description="deg/s")
+    weights: dict[str, float] = Field(default_factory=lambda: {"heading": 0.05, "safety": 0.1, "velocity": 0.2})
+    safety_form: Literal["endpoint", "guarded", "trajectory"] = "guarded"
+    saturation: bool = True
+    k_sat: float = Field(2.0, gt=0, description="d_sat = k_sat * d_safe")
+    dynamic_obstacles: Literal["ignore", "current", "predictive"] = "current"
+    guidance: Literal["path", "target"] = "path"
+    initial_heading: Literal["path", "fixed", "target"] = "path"
+    initial_heading_deg: float = 0.0
+    weighting: str = "adaptive-2"
+    weighting_params: dict[str, Any] = Field(default_factory=dict)
+    rho_mode: Literal["trajectory-end", "per-candidate"] = "trajectory-end"
+    replan: bool = False
+    max_replans: int = Field(3, ge=0)
+    goal_tolerance: float = Field(0.2, gt=0, description="m")
+    switch_radius: float = Field(1.0, gt=0, description="cells")
+    goal_speed_cap: bool = True
+    clearance_cap: float = Field(5.0, gt=0, description="m; obstacles farther than this are not seen")
+
+    @field_validator("weights")
+    @classmethod
+    def _weights(cls, v):
+        for k, w in v.items():
+            if not math.isfinite(w) or w < 0:
+                raise ValueError(f"weight {k!r} must be a finite number >= 0, got {w}")
+        return v
+
+    @model_validator(mode="after")
+    def _horizon(self):
+        if self.dt >= self.predict_time:
+            raise ValueError(f"dt {self.dt} s must be smaller than predict_time {self.predict_time} s")
+        return self
+
+
+class SimConfig(_Model):
+    seed: int = Field(0, ge=0)
+    max_time: float = Field(600.0, gt=0, description="simulated s before 'timeout'")
+    wall_time_limit: float = Field(0.0, ge=0, description="wall-clock s per run, 0 = none")
+    deadlock_time: float = Field(10.0, gt=0, description="s")
+    deadlock_dist: float = Field(0.1, gt=0, description="m")
+    no_progress_time: float = Field(30.0, gt=0, description="s")
+    no_progress_dist: float = Field(0.5, gt=0, description="m")
+    pause_radius: float = Field(1.5, ge=0, description="m: deadlock clocks pause while an obstacle is this close")
+    moving_threshold: float = Field(0.05, ge=0, description="m/s: robot 'moving' at a contact")
+    stop_on_collision: bool = False
+    jitter: bool = False
+    jitter_pos: float = Field(0.1, ge=0, description="m")
+    jitter_speed: float = Field(0.05, ge=0, lt=1, description="fraction")
+    record_candidates: bool = False
+
+
+class ObstacleConfig(_Model):
+    name: str = ""
+    kind: Literal["linear", "pingpong", "waypoints"]
+    size: float = Field(0.8, gt=0, description="side of the square, m")
+    start: tuple[float, float] | None = None
+    velocity: tuple[float, float] | None = None
+    stop_at: tuple[float, float] | None = None
+    stop_time: float | None = Field(None, ge=0)
+    points: list[tuple[float, float]] | None = None
+    speed: float = Field(0.0, ge=0, description="m/s (pingpong, waypoints)")
+    loop: bool = True
+    start_time: float = Field(0.0, ge=0, description="s: waits at its first point until then")
+
+    @model_validator(mode="after")
+    def _motion(self):
+        if self.kind == "linear":
+            if self.start is None or self.velocity is None:
+                raise ValueError("a linear obstacle needs start and velocity")
+        else:
+            if not self.points or len(self.points) < 2:
+                raise ValueError(f"a {self.kind} obstacle needs at least two points")
+            if self.kind == "pingpong" and len(self.points) != 2:
+                raise ValueError("a pingpong obstacle needs exactly two points")
+            if self.speed <= 0:
+                raise ValueError(f"a {self.kind} obstacle needs a speed > 0")
+        return self
 
 
 class OptimizerInstance(_Model):
@@ -60,15 +154,41 @@ class PluginsConfig(_Model):
     modules: list[str] = Field(default_factory=list, description="extra modules to import for plugins")
 
 
+PLANNERS = ("ea-dfa", "ea-dfa+", "dwa")
+# Each planner is the base DWA plus exactly these pieces (SPEC §5); --set can still switch any one.
+PRESETS: dict[str, dict[str, Any]] = {
+    "dwa": {"local_planner": {"guidance": "target", "weighting": "fixed", "saturation": False,
+                              "dynamic_obstacles": "ignore", "initial_heading": "fixed", "replan": False}},
+    "ea-dfa": {"local_planner": {"guidance": "path", "weighting": "adaptive-2", "saturation": True,
+                                 "dynamic_obstacles": "current", "initial_heading": "path", "replan": False}},
+    "ea-dfa+": {"local_planner": {"guidance": "path", "weighting": "adaptive-2", "saturation": True,
+                                  "dynamic_obstacles": "predictive", "initial_heading": "path", "replan": True}},
+}
+
+
 class Scenario(_Model):
     name: str = "custom"
     description: str = ""
+    planner: Literal["ea-dfa", "ea-dfa+", "dwa"] = "ea-dfa"
     map: MapConfig = Field(default_factory=MapConfig)
     start: tuple[float, float] | None = None
     goal: tuple[float, float] | None = None
     robot: RobotConfig = Field(default_factory=RobotConfig)
     global_planner: GlobalPlannerConfig = Field(default_factory=GlobalPlannerConfig)
+    local_planner: LocalPlannerConfig = Field(default_factory=LocalPlannerConfig)
+    sim: SimConfig = Field(default_factory=SimConfig)
+    obstacles: list[ObstacleConfig] = Field(default_factory=list)
     plugins: PluginsConfig = Field(default_factory=PluginsConfig)
+
+    @model_validator(mode="after")
+    def _window(self):
+        lp, rb = self.local_planner, self.robot
+        if lp.v_res > 2 * rb.a_v * lp.dt + 1e-12 and lp.v_res > rb.v_max:
+            raise ValueError(f"local_planner.v_res {lp.v_res} m/s is larger than the speed window")
+        if lp.w_res_deg > 2 * rb.a_w_deg * lp.dt + 1e-12:
+            raise ValueError(f"local_planner.w_res_deg {lp.w_res_deg} is larger than the turn window "
+                             f"2*a_w_deg*dt = {2 * rb.a_w_deg * lp.dt:g} deg/s")
+        return self
 
     @field_validator("start", "goal")
     @classmethod
@@ -244,6 +364,8 @@ def load_scenario(ref: str | None = None, overrides: list[str] | tuple[str, ...]
     data = deep_merge({}, read_config_file(default_path), sources, str(default_path))
     base_dir = Path.cwd()
     source = "<defaults>"
+    scenario_data: dict[str, Any] = {}
+    scenario_path: Path | None = None
     if ref:
         path = Path(ref)
         if not path.exists() and not path.suffix:
@@ -254,13 +376,20 @@ def load_scenario(ref: str | None = None, overrides: list[str] | tuple[str, ...]
                 raise ConfigError(f"no scenario file or bundled scenario named {ref!r}{hint} "
                                   f"(bundled: {', '.join(known)})")
             path = known[ref]
-        data = deep_merge(data, read_config_file(path), sources, str(path))
+        scenario_data = read_config_file(path)
+        scenario_path = path
         base_dir = path.resolve().parent
         source = str(path)
+    parsed = [(item, *parse_override(item)) for item in overrides]
+    planner = next((v for _, k, v in reversed(parsed) if k == ["planner"]), None)
+    planner = planner or (extra or {}).get("planner") or scenario_data.get("planner") or data.get("planner")
+    if isinstance(planner, str) and planner in PRESETS:
+        data = deep_merge(data, PRESETS[planner], sources, f"planner preset {planner!r}")
+    if scenario_path is not None:
+        data = deep_merge(data, scenario_data, sources, str(scenario_path))
     if extra:
         data = deep_merge(data, extra, sources, "command line")
-    for item in overrides:
-        keys, value = parse_override(item)
+    for item, keys, value in parsed:
         apply_override(data, keys, value)
         sources[".".join(keys)] = f"--set {item}"
     try:

@@ -1,0 +1,114 @@
+"""Moving obstacles as data (SPEC §6): axis-aligned squares whose centre is a pure function of time.
+
+Motions:
+  linear     start + velocity * t, optionally frozen at ``stop_time`` (s) or at the ``stop_at``
+             point (where the line reaches it)
+  pingpong   back and forth between ``points[0]`` and ``points[1]`` at ``speed``
+  waypoints  along ``points`` at ``speed``; ``loop`` returns to the first point, else it stops at the last
+Seeded jitter (SPEC §8) perturbs the start position (±``jitter_pos`` m per axis) and the speed
+(±``jitter_speed`` fraction) of every obstacle, deterministically from the seed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class MovingObstacle:
+    kind: str  # linear | pingpong | waypoints
+    points: np.ndarray  # (k, 2): linear: [start]; pingpong: [a, b]; waypoints: the polyline
+    speed: float  # m/s (linear: |velocity|)
+    direction: np.ndarray  # linear: unit velocity direction
+    size: float = 0.8  # side of the square, m
+    stop_time: float = math.inf  # linear: s
+    loop: bool = True  # waypoints
+    start_time: float = 0.0  # s: the obstacle stays at its first point until then
+    name: str = ""
+
+    @property
+    def half(self) -> float:
+        return 0.5 * self.size
+
+    def _legs(self) -> tuple[np.ndarray, np.ndarray]:
+        pts = self.points
+        if self.kind == "pingpong":
+            pts = np.vstack([pts[0], pts[1], pts[0]])
+        elif self.kind == "waypoints" and self.loop:
+            pts = np.vstack([pts, pts[:1]])
+        seg = np.diff(pts, axis=0)
+        return pts, np.hypot(seg[:, 0], seg[:, 1])
+
+    def position(self, t: float) -> tuple[float, float]:
+        """Centre at time t (s)."""
+        t = max(0.0, t - self.start_time)
+        if self.kind == "linear":
+            t = min(t, self.stop_time)
+            p = self.points[0] + self.direction * self.speed * t
+            return float(p[0]), float(p[1])
+        pts, lens = self._legs()
+        total = float(lens.sum())
+        if total == 0.0 or self.speed == 0.0:
+            return float(pts[0, 0]), float(pts[0, 1])
+        s = self.speed * t
+        if self.kind == "pingpong" or self.loop:
+            s = math.fmod(s, total)
+        elif s >= total:
+            return float(pts[-1, 0]), float(pts[-1, 1])
+        for k, ln in enumerate(lens):
+            if s <= ln or k == len(lens) - 1:
+                f = 0.0 if ln == 0 else min(1.0, s / ln)
+                p = pts[k] + f * (pts[k + 1] - pts[k])
+                return float(p[0]), float(p[1])
+            s -= ln
+        return float(pts[-1, 0]), float(pts[-1, 1])  # pragma: no cover
+
+    def velocity(self, t: float, eps: float = 1e-3) -> tuple[float, float]:
+        """Velocity at time t (m/s), a finite difference of ``position`` (exact on straight legs)."""
+        a = self.position(t)
+        b = self.position(t + eps)
+        return (b[0] - a[0]) / eps, (b[1] - a[1]) / eps
+
+
+def build_obstacles(configs, seed: int | None, jitter: bool, jitter_pos: float, jitter_speed: float):
+    """MovingObstacle list from ``ObstacleConfig`` models, jittered by ``seed`` when asked."""
+    rng = np.random.default_rng(seed) if jitter else None
+    out = []
+    for i, c in enumerate(configs):
+        pts = np.array(c.points if c.kind != "linear" else [c.start], dtype=np.float64)
+        speed = c.speed
+        direction = np.zeros(2)
+        stop_time = c.stop_time if c.stop_time is not None else math.inf
+        if c.kind == "linear":
+            vel = np.array(c.velocity, dtype=np.float64)
+            speed = float(np.hypot(*vel))
+            direction = vel / speed if speed > 0 else np.zeros(2)
+            if c.stop_at is not None and speed > 0:
+                d = float(np.dot(np.array(c.stop_at) - pts[0], direction))
+                stop_time = min(stop_time, max(0.0, d / speed))
+        if rng is not None:
+            shift = rng.uniform(-jitter_pos, jitter_pos, 2)
+            pts = pts + shift
+            speed *= 1.0 + rng.uniform(-jitter_speed, jitter_speed)
+            if c.kind == "linear" and math.isfinite(stop_time):
+                # keep the stop *point* where it was meant to be, not the stop time
+                if c.stop_at is not None and speed > 0:
+                    stop_time = max(0.0, float(np.dot(np.array(c.stop_at) - pts[0], direction)) / speed)
+        out.append(MovingObstacle(kind=c.kind, points=pts, speed=speed, direction=direction, size=c.size,
+                                  stop_time=stop_time, loop=c.loop, start_time=c.start_time,
+                                  name=c.name or f"obstacle {i + 1}"))
+    return out
+
+
+def state_arrays(obstacles, t: float):
+    """(x, y, vx, vy, half) float64 arrays at time t, for the kernels."""
+    k = len(obstacles)
+    arr = np.zeros((5, k))
+    for i, o in enumerate(obstacles):
+        arr[0, i], arr[1, i] = o.position(t)
+        arr[2, i], arr[3, i] = o.velocity(t)
+        arr[4, i] = o.half
+    return arr[0].copy(), arr[1].copy(), arr[2].copy(), arr[3].copy(), arr[4].copy()
