@@ -15,12 +15,15 @@ import typer
 from . import __version__
 from .commands import plan as plan_cmd
 from .commands import plugins as plugins_cmd
+from .commands import render as render_cmd
+from .commands import simulate as simulate_cmd
 from .errors import EXIT_INPUT, EXIT_INTERNAL, EadfaError
 
 app = typer.Typer(
     name="eadfa",
     help="Enhanced A*-DWA Fusion Algorithm (Bao et al., Biomimetics 2026): plan, simulate, sweep.\n\n"
-    "Exit codes: 0 success, 2 usage/config/input error, 3 planned but failed (no path), 1 internal error.",
+    "Exit codes: 0 success, 2 usage/config/input error, 3 planned but failed (no path, run not reached), "
+    "1 internal error.",
     add_completion=False,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
@@ -42,6 +45,8 @@ def _root(
 
 
 app.command("plan", help=plan_cmd.__doc__)(plan_cmd.plan)
+app.command("simulate", help=simulate_cmd.__doc__)(simulate_cmd.simulate)
+app.command("render", help=render_cmd.__doc__)(render_cmd.render)
 app.command("plugins", help=plugins_cmd.__doc__)(plugins_cmd.plugins)
 
 

@@ -1,4 +1,4 @@
-"""The plugin kinds and their contract.
+"""The plugin kinds and their contract (optimizer, evaluator, weighting).
 
 A plugin is a small class registered with ``@register(kind, name)`` (see ``registry``). It declares
 its parameters as a pydantic model ``Params`` (defaults, units in ``json_schema_extra``); the core
@@ -57,6 +57,70 @@ class OptimiseContext:
         return int(first_clear_candidate(g.occ, self.field, g.res, g.origin[0], g.origin[1],
                                          float(p[0]), float(p[1]), float(q[0]), float(q[1]),
                                          float(n[0]), float(n[1]), float(step), self.d_th))
+
+
+@dataclass(frozen=True)
+class Candidates:
+    """One control step's rollouts (arrays of length nc; see kernels/rollout.py)."""
+
+    v: np.ndarray  # m/s
+    w: np.ndarray  # rad/s
+    end: np.ndarray  # (nc, 3) end pose x, y, theta
+    end_gap: np.ndarray  # m, gap at the end pose
+    min_gap: np.ndarray  # m, minimum gap over the rollout
+    static_gap: np.ndarray
+    dynamic_gap: np.ndarray
+    first_contact: np.ndarray  # pose index of the first contact, -1 = none
+
+
+@dataclass(frozen=True)
+class StepContext:
+    """What an evaluator may read at one control step."""
+
+    goal: tuple[float, float]  # the current local goal, m
+    safety_form: str  # endpoint | guarded | trajectory
+    d_sat: float  # saturation distance, m (inf when saturation is off)
+    radius: float  # m
+
+
+class Evaluator:
+    """Base of ``evaluator`` plugins: one term of the DWA objective.
+
+    ``raw(cands, ctx) -> (nc,)`` returns the term's raw value per candidate, larger = better.
+    The core normalises every term by its sum over the admissible candidates, multiplies by the
+    configured weight (``local_planner.weights``; the ``safety`` weight comes from the weighting
+    plugin) and sums; zero-weight terms are skipped.
+    """
+
+    plugin_kind: ClassVar[str] = "evaluator"
+    plugin_name: ClassVar[str] = ""
+    Params: ClassVar[type[BaseModel]] = NoParams
+    summary: ClassVar[str] = ""
+
+    def __init__(self, params: BaseModel | None = None):
+        self.params = params if params is not None else self.Params()
+
+    def raw(self, cands: Candidates, ctx: StepContext) -> np.ndarray:  # pragma: no cover
+        raise NotImplementedError
+
+
+class Weighting:
+    """Base of ``weighting`` plugins: the safety weight for this step.
+
+    ``beta(beta0, rho) -> beta`` where ``rho`` is the obstacle occupancy (0..1, a float or a
+    per-candidate array) of SPEC §4.4.
+    """
+
+    plugin_kind: ClassVar[str] = "weighting"
+    plugin_name: ClassVar[str] = ""
+    Params: ClassVar[type[BaseModel]] = NoParams
+    summary: ClassVar[str] = ""
+
+    def __init__(self, params: BaseModel | None = None):
+        self.params = params if params is not None else self.Params()
+
+    def beta(self, beta0: float, rho):  # pragma: no cover
+        raise NotImplementedError
 
 
 class GlobalOptimizer:

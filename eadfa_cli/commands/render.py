@@ -1,0 +1,100 @@
+"""Redraw a saved run (``eadfa simulate --out RUN.json``) without re-running it, or explain one
+control step: every candidate's raw and normalised terms, the weights in force, and why it won
+or lost.
+
+  eadfa render run.json --gif run.gif --plot run.png
+  eadfa render run.json --step 120            why did it choose that (v, w) at step 120?
+  eadfa render run.json --step 120 --json
+"""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+
+REASON_SHORT = {"contact along the rollout": "contact", "cannot brake before the obstacle": "braking",
+                "above the goal-approach speed cap": "speed cap"}
+
+
+def render(
+    record: Annotated[str, typer.Argument(help="A run record written by `eadfa simulate --out`.")],
+    gif: Annotated[str | None, typer.Option(help="Write an animated GIF.")] = None,
+    plot: Annotated[str | None, typer.Option(help="Write a PNG: trajectory + linear-velocity curve.")] = None,
+    step: Annotated[int | None, typer.Option(min=0, help="Explain this control step's choice.")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="With --step: one JSON object on stdout.")] = False,
+    stride: Annotated[int, typer.Option(min=1, help="GIF: every N-th step.")] = 5,
+    fps: Annotated[float, typer.Option(min=0.5, max=60, help="GIF frames per second.")] = 10.0,
+) -> int:
+    """Redraw a saved run (GIF, plot) or explain one control step's choice."""
+    import json
+    import math
+
+    from ..config import Scenario
+    from ..errors import ConfigError
+    from ..io import check_output_path
+    from ..maps import inflate, load_map
+    from ..results import load_run
+
+    for opt, val in (("--gif", gif), ("--plot", plot)):
+        if val is not None:
+            check_output_path(val, opt)
+    if gif is None and plot is None and step is None:
+        raise ConfigError("nothing to do: give --gif, --plot or --step")
+    rec = load_run(record)
+    scn = Scenario.model_validate(rec["config"])
+    m = scn.map
+    loaded = load_map(rec["map_file"], m.format, res=m.resolution, origin=m.origin,
+                      unknown_blocked=m.unknown_as_blocked, image_threshold=m.image_threshold, max_cells=m.max_cells)
+    grid = inflate(loaded, m.inflation_radius)
+    if plot:
+        from ..render.run import plot_run
+
+        plot_run(rec, grid, plot, loaded=loaded)
+    if gif:
+        from ..render.run import write_gif
+
+        write_gif(rec, scn, grid, gif, stride=stride, fps=fps, progress=not as_json)
+    if step is None:
+        return 0
+    from ..render.run import explain_step
+
+    dec, ex, _ = explain_step(rec, scn, grid, step)
+    rows = []
+    for i in range(len(ex.v)):
+        rows.append({"i": i, "v": float(ex.v[i]), "w_deg": math.degrees(float(ex.w[i])),
+                     "admissible": bool(ex.admissible[i]), "reason": ex.reason[i],
+                     "raw": {k: float(a[i]) for k, a in ex.raw.items()},
+                     "normalised": {k: float(a[i]) for k, a in ex.normalised.items()},
+                     "G": float(ex.score[i]), "chosen": i == ex.chosen})
+    import numpy as np
+
+    weights = {k: float(np.mean(v)) for k, v in ex.weights.items()}
+    doc = {"step": step, "t": float(rec["steps"]["t"][step]), "state": list(map(float, (
+        rec["steps"]["x"][step], rec["steps"]["y"][step], rec["steps"]["theta"][step]))),
+           "weights": weights, "beta": dec.beta, "rho": dec.rho, "chosen": ex.chosen,
+           "recorded_choice": {"v": float(rec["steps"]["v"][step]), "w": float(rec["steps"]["w"][step])},
+           "candidates": rows}
+    if as_json:
+        print(json.dumps(doc))
+        return 0
+    from rich.console import Console
+    from rich.table import Table
+
+    t = Table(title=f"step {step} (t = {doc['t']:.1f} s): weights "
+                    + ", ".join(f"{k} {v:.4f}" for k, v in weights.items()) + f"; rho = {dec.rho:.3f}")
+    names = list(ex.raw)
+    short = {"heading": "head", "safety": "safe", "velocity": "vel"}
+    for col in ["", "v", "w°/s", *[f"{short.get(n, n)}" for n in names], *[f"{short.get(n, n)} n" for n in names],
+                "G", "why not"]:
+        t.add_column(col, justify="right", no_wrap=True)
+    order = sorted(range(len(rows)), key=lambda i: -rows[i]["G"] if rows[i]["admissible"] else 1e9)
+    for i in order:
+        r = rows[i]
+        t.add_row("▶" if r["chosen"] else "", f"{r['v']:.2f}", f"{r['w_deg']:.0f}",
+                  *[f"{r['raw'][n]:.3f}" for n in names], *[f"{r['normalised'][n]:.4f}" for n in names],
+                  f"{r['G']:.5f}" if r["admissible"] else "-", REASON_SHORT.get(r["reason"], r["reason"]))
+    console = Console()
+    Console(width=max(console.width, 130)).print(t)  # the table is wide; never squeeze the numbers
+    return 0
+

@@ -1,0 +1,109 @@
+"""Simulate a run: the global path, then the DWA local planner among moving obstacles.
+
+  eadfa simulate                                   the bundled default scenario (paper-20x20-s1)
+  eadfa simulate paper-30x30-s2 --planner dwa      the traditional DWA baseline
+  eadfa simulate paper-30x30-s2 --json --out run.json --gif run.gif --plot run.png
+  eadfa simulate --map office.yaml --start 1,2 --goal 30,12 --set map.inflation_radius=0.4
+
+Planners: ea-dfa (the paper's method, default), ea-dfa+ (ours: + predictive moving obstacles and
+a global replan after a deadlock), dwa (traditional). Exit codes: 0 reached, 3 not reached
+(deadlock, no progress, timeout, collision with --stop-on-collision), 2 bad input.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+DEFAULT_SCENARIO = "paper-20x20-s1"
+
+
+def simulate(
+    scenario: Annotated[str | None, typer.Argument(help="Bundled scenario name or scenario file "
+                                                        f"(default: {DEFAULT_SCENARIO}).", show_default=False)] = None,
+    planner: Annotated[str | None, typer.Option(help="ea-dfa | ea-dfa+ | dwa (default: the scenario's, else ea-dfa).")] = None,
+    map_file: Annotated[str | None, typer.Option("--map", help="Run on this map (default robot and planner).")] = None,
+    start: Annotated[str | None, typer.Option(help="Start X,Y in metres.")] = None,
+    goal: Annotated[str | None, typer.Option(help="Target X,Y in metres.")] = None,
+    seed: Annotated[int | None, typer.Option(min=0, help="Seed (recorded; drives obstacle jitter with --set sim.jitter=true).")] = None,
+    set_: Annotated[list[str] | None, typer.Option("--set", help="Override any config key: dotted.key=value (repeatable).")] = None,
+    stop_on_collision: Annotated[bool, typer.Option("--stop-on-collision", help="End the run at the first contact.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object of metrics on stdout, nothing else.")] = False,
+    out: Annotated[str | None, typer.Option(help="Save the full run record (JSON) for `eadfa render`.")] = None,
+    gif: Annotated[str | None, typer.Option(help="Write an animated GIF of the run.")] = None,
+    plot: Annotated[str | None, typer.Option(help="Write a PNG: trajectory over the map + linear-velocity curve.")] = None,
+    stride: Annotated[int, typer.Option(min=1, help="GIF: draw every N-th control step.")] = 5,
+    fps: Annotated[float, typer.Option(min=0.5, max=60, help="GIF frames per second.")] = 10.0,
+) -> int:
+    """Simulate a run of the fusion loop (A* + three stages + improved DWA) among moving obstacles."""
+    import json
+
+    from ..config import PLANNERS
+    from ..errors import ConfigError
+    from ..io import check_output_path
+    from ._common import load_world
+    from .plan import _point
+
+    for opt, val in (("--out", out), ("--gif", gif), ("--plot", plot)):
+        if val is not None:
+            check_output_path(val, opt)
+    overrides = list(set_ or [])
+    if planner is not None:
+        if planner not in PLANNERS:
+            import difflib
+
+            close = difflib.get_close_matches(planner, PLANNERS, n=1, cutoff=0.3)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise ConfigError(f"unknown planner {planner!r}{hint} (one of {', '.join(PLANNERS)})", source="--planner")
+        overrides.insert(0, f'planner="{planner}"')
+    if stop_on_collision:
+        overrides.append("sim.stop_on_collision=true")
+    if seed is not None:
+        overrides.append(f"sim.seed={seed}")
+    extra = {}
+    if map_file:
+        extra["map"] = {"file": str(Path(map_file).resolve())}
+        extra["name"] = Path(map_file).stem
+    if start:
+        extra["start"] = _point(start, "start")
+    if goal:
+        extra["goal"] = _point(goal, "goal")
+    if scenario is None and not map_file:
+        scenario = DEFAULT_SCENARIO
+    scn, _raw, grid, loaded = load_world(scenario, overrides, extra)
+    for what in ("start", "goal"):
+        if getattr(scn, what) is None:
+            raise ConfigError(f"{what} is not set (give --{what} X,Y or a scenario that sets it)")
+    from ..results import run_record, run_summary, with_arrays
+    from ..sim import simulate as run_sim
+
+    run = run_sim(scn, grid)
+    summary = run_summary(run, scn)
+    record = None
+    if out or gif or plot:
+        record = run_record(run, scn, grid.source)
+    if out:
+        from ..io import atomic_write_text
+
+        atomic_write_text(out, json.dumps(record), "--out")
+    if plot or gif:
+        drawn = with_arrays(record)
+    if plot:
+        from ..render.run import plot_run
+
+        plot_run(drawn, grid, plot, loaded=loaded)
+    if gif:
+        from ..render.run import write_gif
+
+        write_gif(drawn, scn, grid, gif, stride=stride, fps=fps, progress=not as_json)
+    if as_json:
+        print(json.dumps(summary))
+    else:
+        from rich.console import Console
+
+        from ..render.tables import run_table
+
+        Console().print(run_table(summary))
+    return 0 if summary["outcome"] == "reached" else 3

@@ -1,0 +1,174 @@
+"""One DWA control step (SPEC §4): window -> rollouts -> admissibility -> terms -> normalise ->
+weighting -> best (v, w). Normalisation and the weighted sum live here, not in the plugins."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from pydantic import ValidationError
+
+from . import registry
+from .config import LocalPlannerConfig, RobotConfig
+from .errors import ConfigError, PluginError
+from .plugin_api import Candidates, StepContext
+from .types import Grid
+
+DYN_MODES = {"ignore": 0, "current": 1, "predictive": 2}
+
+
+@dataclass(frozen=True)
+class Decision:
+    v: float
+    w: float
+    index: int  # chosen candidate, -1 = none admissible (braking)
+    n_candidates: int
+    n_admissible: int
+    beta: float
+    rho: float
+    end: tuple[float, float, float]  # end pose of the chosen rollout (the "current predicted trajectory")
+    terms: dict[str, float]  # chosen candidate's normalised terms and G
+
+
+@dataclass(frozen=True)
+class Explanation:
+    """Every candidate of one step: what it was and why it won or lost."""
+
+    v: np.ndarray
+    w: np.ndarray
+    admissible: np.ndarray
+    reason: list[str]  # "" admissible, else why not
+    raw: dict[str, np.ndarray]
+    normalised: dict[str, np.ndarray]
+    weights: dict[str, float | np.ndarray]
+    score: np.ndarray
+    chosen: int
+
+
+def _plugin(kind, name, params, key):
+    try:
+        cls = registry.get(kind, name)
+    except PluginError as exc:
+        raise PluginError(str(exc), source=key) from None
+    try:
+        return cls(cls.Params.model_validate(params or {}))
+    except ValidationError as exc:
+        e = exc.errors()[0]
+        raise ConfigError(f"{key} params.{'.'.join(map(str, e['loc']))}: {e['msg']}") from None
+
+
+def occupancy(grid: Grid, x: float, y: float, dyn_x, dyn_y, dyn_h) -> float:
+    """rho: blocked cells among the 8 neighbours of the cell holding (x, y); outside the map and
+    cells overlapped by a dynamic square count as blocked (SPEC §4.4)."""
+    c, r = grid.world_to_cell(x, y)
+    res = grid.res
+    ox, oy = grid.origin
+    count = 0
+    for dr in (-1, 0, 1):
+        for dc in (-1, 0, 1):
+            if dr == 0 and dc == 0:
+                continue
+            cc, rr = c + dc, r + dr
+            if grid.blocked(cc, rr):
+                count += 1
+                continue
+            x0, y0 = ox + cc * res, oy + rr * res
+            for k in range(len(dyn_x)):
+                if (abs(dyn_x[k] - (x0 + 0.5 * res)) < dyn_h[k] + 0.5 * res
+                        and abs(dyn_y[k] - (y0 + 0.5 * res)) < dyn_h[k] + 0.5 * res):
+                    count += 1
+                    break
+    return count / 8.0
+
+
+class LocalPlanner:
+    def __init__(self, cfg: LocalPlannerConfig, robot: RobotConfig, grid: Grid):
+        self.cfg = cfg
+        self.robot = robot
+        self.grid = grid
+        self.evaluators = {name: _plugin("evaluator", name, None, f"local_planner.weights.{name}")
+                           for name, w in cfg.weights.items() if w > 0}
+        self.weighting = _plugin("weighting", cfg.weighting, cfg.weighting_params, "local_planner.weighting")
+        self.d_sat = cfg.k_sat * robot.safety_distance if cfg.saturation else math.inf
+        cap = cfg.clearance_cap
+        if cfg.saturation:
+            cap = min(cap, self.d_sat + 1e-6)
+        self.cap = robot.radius + cap  # clearance (not gap) cap for the kernel
+        self.w_max = math.radians(robot.w_max_deg)
+        self.a_w = math.radians(robot.a_w_deg)
+        self.w_res = math.radians(cfg.w_res_deg)
+
+    def rollouts(self, state, dyn, want_traj=False):
+        from .kernels.rollout import dwa_rollouts
+
+        g, r, c = self.grid, self.robot, self.cfg
+        x, y, th, v, w = state
+        return dwa_rollouts(g.occ, g.res, g.origin[0], g.origin[1], x, y, th, v, w,
+                            r.v_min, r.v_max, self.w_max, r.a_v, self.a_w, c.v_res, self.w_res, c.dt,
+                            c.predict_time, r.radius, self.cap, *dyn, DYN_MODES[c.dynamic_obstacles], want_traj)
+
+    def evaluate(self, state, goal, target, dyn, rho_point, explain=False):
+        """Score every candidate; returns (Decision, Explanation | None, trajectories | None)."""
+        cfg, robot = self.cfg, self.robot
+        out = self.rollouts(state, dyn, want_traj=explain)
+        v, w, end, end_gap, min_gap, s_gap, d_gap, first, traj = out
+        cands = Candidates(v, w, end, end_gap, min_gap, s_gap, d_gap, first)
+        nc = len(v)
+        braking = v * v / (2.0 * robot.a_v)
+        brake_gap = end_gap if cfg.safety_form == "endpoint" else min_gap
+        admissible = braking < brake_gap
+        reasons = None
+        if explain:
+            reasons = ["" if a else ("contact along the rollout" if cfg.safety_form != "endpoint" and mg <= 0
+                                     else "cannot brake before the obstacle")
+                       for a, mg in zip(admissible, min_gap)]
+        if cfg.goal_speed_cap:
+            d_goal = math.hypot(target[0] - state[0], target[1] - state[1])
+            cap_v = max(math.sqrt(2.0 * robot.a_v * d_goal), float(v.min()))
+            fast = v > cap_v + 1e-12
+            if explain:
+                for i in np.nonzero(fast & admissible)[0]:
+                    reasons[i] = "above the goal-approach speed cap"
+            admissible &= ~fast
+        # the safety weight of this step
+        dyn_x, dyn_y, _, _, dyn_h = dyn
+        if cfg.rho_mode == "per-candidate":
+            rho = np.array([occupancy(self.grid, e[0], e[1], dyn_x, dyn_y, dyn_h) for e in end])
+        else:
+            rho = occupancy(self.grid, rho_point[0], rho_point[1], dyn_x, dyn_y, dyn_h)
+        weights = dict(cfg.weights)
+        beta = self.weighting.beta(weights.get("safety", 0.0), rho) if "safety" in weights else 0.0
+        weights["safety"] = beta
+        ctx = StepContext(goal=goal, safety_form=cfg.safety_form, d_sat=self.d_sat, radius=robot.radius)
+        raw, norm = {}, {}
+        score = np.zeros(nc)
+        for name, ev in self.evaluators.items():
+            r = np.asarray(ev.raw(cands, ctx), dtype=np.float64)
+            total = float(r[admissible].sum())
+            n = r / total if total != 0.0 else np.zeros(nc)
+            raw[name], norm[name] = r, n
+            score += weights[name] * n
+        chosen = -1
+        if admissible.any():
+            idx = np.nonzero(admissible)[0]
+            # highest G; ties: smaller |w|, then larger v (SPEC §4)
+            order = np.lexsort((-v[idx], np.abs(w[idx]), -score[idx]))
+            chosen = int(idx[order[0]])
+        if chosen >= 0:
+            cv, cw = float(v[chosen]), float(w[chosen])
+            cend = (float(end[chosen, 0]), float(end[chosen, 1]), float(end[chosen, 2]))
+        else:  # brake toward (0, 0) within the acceleration limits
+            cv = max(0.0, state[3] - robot.a_v * cfg.dt)
+            cw = math.copysign(max(0.0, abs(state[4]) - self.a_w * cfg.dt), state[4])
+            cend = (state[0], state[1], state[2])
+        beta_c = float(beta[chosen]) if np.ndim(beta) and chosen >= 0 else float(np.mean(beta))
+        rho_c = float(rho[chosen]) if np.ndim(rho) and chosen >= 0 else float(np.mean(rho))
+        terms = {name: float(norm[name][chosen]) if chosen >= 0 else 0.0 for name in norm}
+        terms["G"] = float(score[chosen]) if chosen >= 0 else 0.0
+        dec = Decision(cv, cw, chosen, nc, int(admissible.sum()), beta_c, rho_c, cend, terms)
+        if not explain:
+            return dec, None, None
+        ex = Explanation(v=v, w=w, admissible=admissible, reason=reasons, raw=raw, normalised=norm,
+                         weights=weights, score=score, chosen=chosen)
+        return dec, ex, traj

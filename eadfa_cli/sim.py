@@ -1,0 +1,222 @@
+"""The fusion loop (SPEC §5): global path -> local goals -> DWA step -> move -> contacts ->
+outcome. It records every step and never plots (rendering reads the record)."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .config import Scenario
+from .errors import EadfaError
+from .global_planner import plan, warm_kernels
+from .local_planner import LocalPlanner
+from .obstacles import build_obstacles, state_arrays
+from .types import Grid
+
+OUTCOMES = ("reached", "deadlock", "no_progress", "timeout", "collision", "wall_time")
+
+
+@dataclass
+class RunResult:
+    metrics: dict[str, Any]
+    steps: dict[str, np.ndarray]  # per-step arrays (t, x, y, theta, v, w, ...)
+    obstacles: np.ndarray  # (steps+1, K, 2) centres
+    obstacle_sizes: list[float]
+    global_paths: list[np.ndarray]  # the optimised path, then any replans
+    events: list[dict]
+    config: dict
+    seed: int
+    extra: dict = field(default_factory=dict)
+
+
+def _point_gaps(grid, radius, x, y, dyn_x, dyn_y, dyn_h):
+    """Gap of the robot at (x, y) to static cells/border and to dynamic squares."""
+    from .kernels.geometry import point_box_dist, point_clearance
+
+    s = point_clearance(grid.occ, grid.res, grid.origin[0], grid.origin[1], x, y, radius + 1.0) - radius
+    d = math.inf
+    for k in range(len(dyn_x)):
+        d = min(d, point_box_dist(x, y, dyn_x[k] - dyn_h[k], dyn_y[k] - dyn_h[k], dyn_x[k] + dyn_h[k],
+                                  dyn_y[k] + dyn_h[k]) - radius)
+    return s, d
+
+
+def _advance_goal(path, k, x, y, switch):
+    """SPEC §5.3: advance k while within switch radius of P_k or past it along P_{k-1}->P_k."""
+    last = len(path) - 1
+    while k < last:
+        pk, pprev = path[k], path[k - 1]
+        near = math.hypot(x - pk[0], y - pk[1]) < switch
+        passed = (x - pk[0]) * (pk[0] - pprev[0]) + (y - pk[1]) * (pk[1] - pprev[1]) > 0
+        if not (near or passed):
+            break
+        k += 1
+    return k
+
+
+def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) -> RunResult:
+    seed = scn.sim.seed if seed is None else seed
+    lp_cfg, sim, robot = scn.local_planner, scn.sim, scn.robot
+    warm_kernels()
+    t_wall0 = time.perf_counter()
+    result = plan(grid, scn.start, scn.goal, scn.global_planner, robot, field=field_)
+    path = result.final.points.copy()
+    global_paths = [path.copy()]
+    target = (float(scn.goal[0]), float(scn.goal[1]))
+    obstacles = build_obstacles(scn.obstacles, seed, sim.jitter, sim.jitter_pos, sim.jitter_speed)
+    planner = LocalPlanner(lp_cfg, robot, grid)
+    dt = lp_cfg.dt
+    # initial heading (SPEC §5.2, improvement 1)
+    x, y = float(scn.start[0]), float(scn.start[1])
+    if lp_cfg.initial_heading == "path":
+        th = math.atan2(path[1, 1] - y, path[1, 0] - x)
+    elif lp_cfg.initial_heading == "target":
+        th = math.atan2(target[1] - y, target[0] - x)
+    else:
+        th = math.radians(lp_cfg.initial_heading_deg)
+    v = w = 0.0
+    k = 1
+    switch = lp_cfg.switch_radius * grid.res
+    rho_point = (x, y)
+    rec: dict[str, list] = {n: [] for n in ("t", "x", "y", "theta", "v", "w", "goal_x", "goal_y", "k", "beta",
+                                            "rho", "n_cand", "n_adm", "chosen", "gap_static", "gap_dynamic",
+                                            "rho_x", "rho_y", "heading", "safety", "velocity", "G", "step_ms")}
+    obs_track = [np.array([o.position(0.0) for o in obstacles]).reshape(len(obstacles), 2)]
+    events: list[dict] = []
+    contacts = {"static": 0, "dynamic": 0, "dynamic_moving": 0, "dynamic_standing": 0}
+    in_contact = {"static": False, "dynamic": False}
+    min_gap = math.inf
+    # deadlock / no-progress clocks (paused near moving obstacles)
+    active = 0.0
+    hist: list[tuple[float, float, float]] = [(0.0, x, y)]
+    best_d = math.hypot(target[0] - x, target[1] - y)
+    ref_best, ref_time = best_d, 0.0
+    replans = 0
+    outcome = "timeout"
+    t = 0.0
+    step = 0
+    n_steps_max = int(math.ceil(sim.max_time / dt))
+    step_time = 0.0
+    while step < n_steps_max:
+        if math.hypot(target[0] - x, target[1] - y) < lp_cfg.goal_tolerance:
+            outcome = "reached"
+            break
+        if sim.wall_time_limit and time.perf_counter() - t_wall0 > sim.wall_time_limit:
+            outcome = "wall_time"
+            break
+        if lp_cfg.guidance == "path":
+            k = _advance_goal(path, k, x, y, switch)
+            goal = (float(path[k, 0]), float(path[k, 1]))
+        else:
+            goal = target
+        dyn = state_arrays(obstacles, t)
+        t0 = time.perf_counter()
+        dec, _, _ = planner.evaluate((x, y, th, v, w), goal, target, dyn, rho_point)
+        step_time += time.perf_counter() - t0
+        for name, val in (("t", t), ("x", x), ("y", y), ("theta", th), ("goal_x", goal[0]), ("goal_y", goal[1]),
+                          ("k", k), ("beta", dec.beta), ("rho", dec.rho), ("n_cand", dec.n_candidates),
+                          ("n_adm", dec.n_admissible), ("chosen", dec.index), ("rho_x", rho_point[0]),
+                          ("rho_y", rho_point[1]), ("step_ms", 1000 * (time.perf_counter() - t0))):
+            rec[name].append(val)
+        rec["v"].append(dec.v)
+        rec["w"].append(dec.w)
+        for name in ("heading", "safety", "velocity", "G"):
+            rec[name].append(dec.terms.get(name, 0.0))
+        # move one cycle (the rollout's first step)
+        v, w = dec.v, dec.w
+        x += v * dt * math.cos(th)
+        y += v * dt * math.sin(th)
+        th += w * dt
+        th = (th + math.pi) % (2 * math.pi) - math.pi
+        t = (step + 1) * dt
+        step += 1
+        rho_point = (dec.end[0], dec.end[1]) if dec.index >= 0 else (x, y)
+        dyn = state_arrays(obstacles, t)
+        obs_track.append(np.column_stack([dyn[0], dyn[1]]) if obstacles else np.zeros((0, 2)))
+        gs, gd = _point_gaps(grid, robot.radius, x, y, dyn[0], dyn[1], dyn[4])
+        rec["gap_static"].append(gs)
+        rec["gap_dynamic"].append(gd if math.isfinite(gd) else np.nan)
+        min_gap = min(min_gap, gs, gd)
+        for kind, gap in (("static", gs), ("dynamic", gd)):
+            now = gap <= 0.0
+            if now and not in_contact[kind]:
+                contacts[kind] += 1
+                ev = {"t": t, "kind": kind, "x": x, "y": y, "v": v, "gap": gap}
+                if kind == "dynamic":
+                    moving = v >= sim.moving_threshold
+                    contacts["dynamic_moving" if moving else "dynamic_standing"] += 1
+                    ev["robot"] = "moving" if moving else "standing"
+                events.append(ev)
+            in_contact[kind] = now
+        if sim.stop_on_collision and (in_contact["static"] or in_contact["dynamic"]):
+            outcome = "collision"
+            break
+        # clocks
+        near = any(math.hypot(dyn[0][i] - x, dyn[1][i] - y) < sim.pause_radius + dyn[4][i]
+                   for i in range(len(obstacles)))
+        if not near:
+            active += dt
+            hist.append((active, x, y))
+        d_t = math.hypot(target[0] - x, target[1] - y)
+        best_d = min(best_d, d_t)
+        if best_d < ref_best - sim.no_progress_dist or (lp_cfg.guidance == "path" and rec["k"][-1] != k):
+            ref_best, ref_time = best_d, active
+        stuck = None
+        if active >= sim.deadlock_time:
+            j = len(hist) - 1
+            while j > 0 and hist[j][0] > active - sim.deadlock_time:
+                j -= 1
+            if math.hypot(x - hist[j][1], y - hist[j][2]) < sim.deadlock_dist:
+                stuck = "deadlock"
+        if stuck is None and active - ref_time >= sim.no_progress_time:
+            stuck = "no_progress"
+        if stuck:
+            if lp_cfg.replan and replans < lp_cfg.max_replans:
+                replans += 1
+                try:
+                    new = plan(grid, (x, y), target, scn.global_planner, robot, field=field_).final.points
+                except EadfaError:
+                    outcome = stuck
+                    break
+                path = new.copy()
+                global_paths.append(path.copy())
+                k = 1
+                events.append({"t": t, "kind": "replan", "reason": stuck, "x": x, "y": y})
+                hist = [(active, x, y)]
+                ref_best, ref_time = best_d, active
+                continue
+            outcome = stuck
+            break
+    compute_s = time.perf_counter() - t_wall0
+    steps = {n: np.asarray(vals) for n, vals in rec.items()}
+    xs = np.append(steps["x"], x) if step else np.array([x])
+    ys = np.append(steps["y"], y) if step else np.array([y])
+    length = float(np.hypot(np.diff(xs), np.diff(ys)).sum())
+    ths = np.append(steps["theta"], th) if step else np.array([th])
+    dth = np.mod(np.diff(ths) + np.pi, 2 * np.pi) - np.pi
+    travel = step * dt
+    metrics = {
+        "outcome": outcome,
+        "reached": outcome == "reached",
+        "length": length,
+        "travel_time": travel,
+        "avg_speed": length / travel if travel > 0 else 0.0,
+        "collisions": {"static": contacts["static"], "dynamic": contacts["dynamic"],
+                       "dynamic_moving": contacts["dynamic_moving"], "dynamic_standing": contacts["dynamic_standing"]},
+        "min_gap": float(min_gap) if math.isfinite(min_gap) else None,
+        "heading_change_deg": float(np.degrees(np.abs(dth).sum())),
+        "steps": step,
+        "replans": replans,
+        "compute_s": compute_s,
+        "step_ms": 1000.0 * step_time / step if step else 0.0,
+        "global_length": float(result.final.stats.length),
+        "global_points": int(result.final.stats.transition_points),
+        "final_pose": [x, y, th],
+    }
+    return RunResult(metrics=metrics, steps=steps, obstacles=np.array(obs_track), global_paths=global_paths,
+                     obstacle_sizes=[o.size for o in obstacles], events=events,
+                     config=scn.model_dump(mode="json"), seed=seed)
