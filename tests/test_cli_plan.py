@@ -131,3 +131,15 @@ def test_scenario_formats_yaml_and_json(tmp_path, cli):
         assert doc["scenario"] == name
         # (0.5,0.5) -> (3.5,1.5) on an open 4x2 grid: one diagonal and two straight steps
         assert np.isclose(doc["stages"][0]["length"], 2 + np.sqrt(2))
+
+
+def test_help_imports_neither_numba_nor_numpy():
+    import subprocess
+    import sys
+
+    code = ("import sys\nfrom eadfa_cli.cli import main\ntry:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
+            "for cmd in ('plan', 'simulate', 'render', 'plugins'):\n    try:\n        main([cmd, '--help'])\n"
+            "    except SystemExit:\n        pass\n"
+            "print(sorted(m for m in ('numba', 'numpy', 'matplotlib', 'scipy') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip().splitlines()[-1] == "[]"
