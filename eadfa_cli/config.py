@@ -65,6 +65,7 @@ class LocalPlannerConfig(_Model):
     safety_form: Literal["endpoint", "guarded", "trajectory"] = "guarded"
     saturation: bool = True
     k_sat: float = Field(2.0, gt=0, description="d_sat = k_sat * d_safe")
+    saturation_reference: Literal["cell-centre", "gap"] = "cell-centre"
     dynamic_obstacles: Literal["ignore", "current", "predictive"] = "current"
     guidance: Literal["path", "target"] = "path"
     initial_heading: Literal["path", "fixed", "target"] = "path"

@@ -90,11 +90,23 @@ class LocalPlanner:
         self.evaluators = {name: _plugin("evaluator", name, None, f"local_planner.weights.{name}")
                            for name, w in cfg.weights.items() if w > 0}
         self.weighting = _plugin("weighting", cfg.weighting, cfg.weighting_params, "local_planner.weighting")
-        self.d_sat = cfg.k_sat * robot.safety_distance if cfg.saturation else math.inf
-        cap = cfg.clearance_cap
-        if cfg.saturation:
-            cap = min(cap, self.d_sat + 1e-6)
-        self.cap = robot.radius + cap  # clearance (not gap) cap for the kernel
+        # d_sat in gap units. The paper measures its distances (d_safe = 0.75 m, d_sat = k_sat*d_safe)
+        # to obstacle cell *centres* (SPEC §3: only centre distances reproduce its -8 %), our safety
+        # term is a gap to cell *squares*: at a wall face, centre distance = gap + radius + res/2.
+        # Saturating the gap at k_sat*d_safe itself (1.5 m) never acted in 2-4 m lanes, so the
+        # endpoint-gap spread drowned the heading term (alpha 0.05 < beta0 0.1) and ea-dfa drove
+        # past sharp transition points into dead ends (20x20 S1/S2, 30x30 S1 deadlocked). The paper's
+        # threshold converted to gap units (0.6 m for k_sat 2) reaches all four maps.
+        # ``saturation_reference = "gap"`` keeps SPEC's literal d_sat = k_sat*d_safe on the gap.
+        offset = robot.radius + 0.5 * grid.res if cfg.saturation_reference == "cell-centre" else 0.0
+        self.d_sat = max(0.0, cfg.k_sat * robot.safety_distance - offset) if cfg.saturation else math.inf
+        # Clearance (not gap) cap for the kernel. Saturation is a property of the *score* only
+        # (SPEC §4.3; the Safety plugin applies min(dist, d_sat)): capping the kernel at d_sat also
+        # capped the braking gap, so ea-dfa could never exceed sqrt(2*a_v*d_sat) = 0.775 m/s < v_max
+        # while dwa could. The cap must also cover the braking distance at v_max, or the braking
+        # check would reject v_max even in open space.
+        cap = max(cfg.clearance_cap, robot.v_max ** 2 / (2.0 * robot.a_v) + 1e-6)
+        self.cap = robot.radius + cap
         self.w_max = math.radians(robot.w_max_deg)
         self.a_w = math.radians(robot.a_w_deg)
         self.w_res = math.radians(cfg.w_res_deg)

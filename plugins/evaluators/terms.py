@@ -24,9 +24,6 @@ class Safety(Evaluator):
 
     def raw(self, cands: Candidates, ctx: StepContext) -> np.ndarray:
         dist = cands.min_gap if ctx.safety_form == "trajectory" else cands.end_gap
-        import os
-        if os.environ.get("SV")=="clr": return np.minimum(np.maximum(dist, 0.0)+ctx.radius, ctx.d_sat)
-        if os.environ.get("SV")=="clr2": return np.minimum(np.maximum(dist, 0.0), ctx.d_sat)+ctx.radius
         return np.minimum(np.maximum(dist, 0.0), ctx.d_sat)
 
 
