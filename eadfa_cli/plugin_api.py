@@ -59,6 +59,19 @@ class OptimiseContext:
                                          float(n[0]), float(n[1]), float(step), self.d_th))
 
 
+class Plugin:
+    """Common base: ``Params`` (a pydantic model of the plugin's parameters), validated by the core
+    and handed to ``__init__``; ``summary`` is the one line ``eadfa plugins`` shows."""
+
+    plugin_kind: ClassVar[str] = ""
+    plugin_name: ClassVar[str] = ""
+    Params: ClassVar[type[BaseModel]] = NoParams
+    summary: ClassVar[str] = ""
+
+    def __init__(self, params: BaseModel | None = None):
+        self.params = params if params is not None else self.Params()
+
+
 @dataclass(frozen=True)
 class Candidates:
     """One control step's rollouts (arrays of length nc; see kernels/rollout.py)."""
@@ -83,7 +96,7 @@ class StepContext:
     radius: float  # m
 
 
-class Evaluator:
+class Evaluator(Plugin):
     """Base of ``evaluator`` plugins: one term of the DWA objective.
 
     ``raw(cands, ctx) -> (nc,)`` returns the term's raw value per candidate, larger = better.
@@ -93,18 +106,12 @@ class Evaluator:
     """
 
     plugin_kind: ClassVar[str] = "evaluator"
-    plugin_name: ClassVar[str] = ""
-    Params: ClassVar[type[BaseModel]] = NoParams
-    summary: ClassVar[str] = ""
-
-    def __init__(self, params: BaseModel | None = None):
-        self.params = params if params is not None else self.Params()
 
     def raw(self, cands: Candidates, ctx: StepContext) -> np.ndarray:  # pragma: no cover
         raise NotImplementedError
 
 
-class Weighting:
+class Weighting(Plugin):
     """Base of ``weighting`` plugins: the safety weight for this step.
 
     ``beta(beta0, rho) -> beta`` where ``rho`` is the obstacle occupancy (0..1, a float or a
@@ -112,18 +119,12 @@ class Weighting:
     """
 
     plugin_kind: ClassVar[str] = "weighting"
-    plugin_name: ClassVar[str] = ""
-    Params: ClassVar[type[BaseModel]] = NoParams
-    summary: ClassVar[str] = ""
-
-    def __init__(self, params: BaseModel | None = None):
-        self.params = params if params is not None else self.Params()
 
     def beta(self, beta0: float, rho):  # pragma: no cover
         raise NotImplementedError
 
 
-class GlobalOptimizer:
+class GlobalOptimizer(Plugin):
     """Base of ``optimizer`` plugins."""
 
     plugin_kind: ClassVar[str] = "optimizer"
@@ -131,9 +132,6 @@ class GlobalOptimizer:
     Params: ClassVar[type[BaseModel]] = NoParams
     #: one line for ``eadfa plugins``
     summary: ClassVar[str] = ""
-
-    def __init__(self, params: BaseModel | None = None):
-        self.params = params if params is not None else self.Params()
 
     def optimise(self, points: np.ndarray, ctx: OptimiseContext) -> np.ndarray:  # pragma: no cover
         raise NotImplementedError

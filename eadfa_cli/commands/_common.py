@@ -7,15 +7,21 @@ def load_world(scenario, overrides, extra):
     """(Scenario, raw dict, Grid with inflation applied, Grid as loaded)."""
     from .. import registry
     from ..config import load_scenario, resolve_map_path
-    from ..maps import inflate, load_map
 
     scn, raw = load_scenario(scenario, overrides, extra)
     registry.discover(scn.plugins.modules)
-    path = resolve_map_path(scn, raw["_base_dir"])
+    grid, loaded = load_grids(scn, resolve_map_path(scn, raw["_base_dir"]))
+    return scn, raw, grid, loaded
+
+
+def load_grids(scn, path):
+    """(Grid with inflation applied, Grid as loaded) for the scenario's map settings."""
+    from ..maps import inflate, load_map
+
     m = scn.map
-    grid = load_map(path, m.format, res=m.resolution, origin=m.origin, unknown_blocked=m.unknown_as_blocked,
-                    image_threshold=m.image_threshold, max_cells=m.max_cells)
-    return scn, raw, inflate(grid, m.inflation_radius), grid
+    loaded = load_map(path, m.format, res=m.resolution, origin=m.origin, unknown_blocked=m.unknown_as_blocked,
+                      image_threshold=m.image_threshold, max_cells=m.max_cells)
+    return inflate(loaded, m.inflation_radius), loaded
 
 
 def stage_rows(result) -> list[dict]:

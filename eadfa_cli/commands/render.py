@@ -33,8 +33,8 @@ def render(
     from ..config import Scenario
     from ..errors import ConfigError
     from ..io import check_output_path
-    from ..maps import inflate, load_map
     from ..results import load_run
+    from ._common import load_grids
 
     for opt, val in (("--gif", gif), ("--plot", plot)):
         if val is not None:
@@ -43,10 +43,7 @@ def render(
         raise ConfigError("nothing to do: give --gif, --plot or --step")
     rec = load_run(record)
     scn = Scenario.model_validate(rec["config"])
-    m = scn.map
-    loaded = load_map(rec["map_file"], m.format, res=m.resolution, origin=m.origin,
-                      unknown_blocked=m.unknown_as_blocked, image_threshold=m.image_threshold, max_cells=m.max_cells)
-    grid = inflate(loaded, m.inflation_radius)
+    grid, loaded = load_grids(scn, rec["map_file"])
     if plot:
         from ..render.run import plot_run
 
