@@ -89,6 +89,8 @@ def main(argv: list[str] | None = None) -> None:
         error_line(str(exc))
         sys.exit(exc.exit_code)
     except exit_exc as exc:
+        if exc.exit_code == 130:  # typer turns Ctrl-C into Exit(130)
+            error_line("interrupted")
         sys.exit(exc.exit_code)
     except click_exc as exc:
         error_line(exc.format_message())
@@ -101,6 +103,8 @@ def main(argv: list[str] | None = None) -> None:
             raise
         error_line(f"internal error: {type(exc).__name__}: {exc} (set EADFA_DEBUG=1 for the traceback)")
         sys.exit(EXIT_INTERNAL)
+    if rv == 130:  # typer turns Ctrl-C into Exit(130), which click returns in non-standalone mode
+        error_line("interrupted")
     sys.exit(rv if isinstance(rv, int) else 0)
 
 

@@ -1,0 +1,50 @@
+"""Interrupted commands leave no partial output (issue: robustness, faults)."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+
+def _cmd():
+    exe = shutil.which("eadfa")
+    return [exe] if exe else [sys.executable, "-c", "from eadfa_cli.cli import main; main()"]
+
+
+def _start_long_gif(tmp_path):
+    # stride 1 on the longest bundled run: rendering takes far longer than the 3 s we wait
+    proc = subprocess.Popen([*_cmd(), "simulate", "paper-30x30-s2", "--gif", str(tmp_path / "run.gif"),
+                             "--stride", "1", "--plot", str(tmp_path / "run.png"), "--json"],
+                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)
+    assert proc.poll() is None, "the export finished before it could be interrupted"
+    return proc
+
+
+@pytest.mark.skipif(os.name != "posix", reason="POSIX signals")
+def test_ctrl_c_during_gif_export_leaves_nothing(tmp_path):
+    proc = _start_long_gif(tmp_path)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    assert err.strip().splitlines()[-1] == "eadfa: error: interrupted" and "Traceback" not in err
+    assert out == ""
+    # the plot is written after the GIF frames are drawn... or before: either way never half a file
+    leftovers = sorted(p.name for p in tmp_path.iterdir())
+    assert "run.gif" not in leftovers and not any(n.endswith(".part.gif") for n in leftovers)
+    for name in leftovers:
+        assert name == "run.png" and (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.skipif(os.name != "posix", reason="POSIX signals")
+def test_sigkill_during_gif_export_never_leaves_a_partial_target(tmp_path):
+    proc = _start_long_gif(tmp_path)
+    proc.kill()
+    proc.communicate(timeout=60)
+    assert not (tmp_path / "run.gif").exists()
