@@ -67,6 +67,7 @@ class LocalPlannerConfig(_Model):
     k_sat: float = Field(2.0, gt=0, description="d_sat = k_sat * d_safe")
     saturation_reference: Literal["cell-centre", "gap"] = "cell-centre"
     dynamic_obstacles: Literal["ignore", "current", "predictive"] = "current"
+    predictive_footprints: Literal["both", "velocity"] = "both"
     guidance: Literal["path", "target"] = "path"
     initial_heading: Literal["path", "fixed", "target"] = "path"
     initial_heading_deg: float = 0.0

@@ -116,9 +116,30 @@ class LocalPlanner:
 
         g, r, c = self.grid, self.robot, self.cfg
         x, y, th, v, w = state
-        return dwa_rollouts(g.occ, g.res, g.origin[0], g.origin[1], x, y, th, v, w,
-                            r.v_min, r.v_max, self.w_max, r.a_v, self.a_w, c.v_res, self.w_res, c.dt,
-                            c.predict_time, r.radius, self.cap, *dyn, DYN_MODES[c.dynamic_obstacles], want_traj)
+        mode = DYN_MODES[c.dynamic_obstacles]
+
+        def call(m, traj):
+            return dwa_rollouts(g.occ, g.res, g.origin[0], g.origin[1], x, y, th, v, w,
+                                r.v_min, r.v_max, self.w_max, r.a_v, self.a_w, c.v_res, self.w_res, c.dt,
+                                c.predict_time, r.radius, self.cap, *dyn, m, traj)
+
+        out = call(mode, want_traj)
+        if mode != 2 or c.predictive_footprints != "both" or len(dyn[0]) == 0:
+            return out
+        # predictive = the constant-velocity prediction AND the square where it stands now, per pose
+        # (our decision, beyond SPEC §4.2's literal constant-velocity form). Why: the paper's scenes
+        # are scripted pingpong squares; a constant-velocity prediction sees a square that moves
+        # away as gone, the robot slips in behind/under it, the square turns round and drives into
+        # it (20x20 S2 and 30x30 S1/S2 jittered runs: 10-40 % with a contact). The square's present
+        # footprint covers "it stops or comes back". Both rollouts share the static part, so the
+        # union is exact: per-pose min of the two dynamic clearances = min of the two minima.
+        cur = call(1, False)
+        v_, w_, end, end_gap, min_gap, s_gap, d_gap, first, traj = out
+        first_c = cur[7]
+        both = (first >= 0) & (first_c >= 0)
+        first = np.where(both, np.minimum(first, first_c), np.maximum(first, first_c))
+        return (v_, w_, end, np.minimum(end_gap, cur[3]), np.minimum(min_gap, cur[4]), s_gap,
+                np.minimum(d_gap, cur[6]), first, traj)
 
     def evaluate(self, state, goal, target, dyn, rho_point, explain=False):
         """Score every candidate; returns (Decision, Explanation | None, trajectories | None)."""
@@ -167,6 +188,21 @@ class LocalPlanner:
             # highest G; ties: smaller |w|, then larger v (SPEC §4)
             order = np.lexsort((-v[idx], np.abs(w[idx]), -score[idx]))
             chosen = int(idx[order[0]])
+        elif cfg.dynamic_obstacles == "predictive" and ((d_gap <= 0.0).any() or (first == 1).all()):
+            # Nothing admissible because a moving obstacle is predicted to reach the robot (SPEC §4
+            # "our decision" fallback, improved): braking straight on along the current heading
+            # parked the robot in the square's path (30x30 S2 corridor: 120+ contacts while
+            # standing), since a scripted square drives into a braked robot. Take instead the
+            # least-bad rollout: the latest first contact, then the largest minimum gap, then the
+            # slower, the straighter. Static-only dead ends still brake as before, except when the
+            # robot already touches (every rollout in contact at its first pose): braking there
+            # froze it against the wall for good (30x30 S1 jittered: deadlock after a contact).
+            # Only with predictive obstacles: with squares frozen where they stand (ea-dfa) the
+            # least-bad rollout is a guess about where they go, and on 30x30 S2 ea-dfa then fled
+            # the corridor mouth and deadlocked (it reaches with braking).
+            tc = np.where(first >= 0, first, np.iinfo(np.int64).max)
+            order = np.lexsort((np.abs(w), v, -min_gap, -tc))
+            chosen = int(order[0])
         if chosen >= 0:
             cv, cw = float(v[chosen]), float(w[chosen])
             cend = (float(end[chosen, 0]), float(end[chosen, 1]), float(end[chosen, 2]))

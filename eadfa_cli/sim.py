@@ -95,6 +95,7 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
     hist: list[tuple[float, float, float]] = [(0.0, x, y)]
     best_d = math.hypot(target[0] - x, target[1] - y)
     ref_best, ref_time = best_d, 0.0
+    clock0 = 0.0  # active time at which the deadlock clock last (re)started
     replans = 0
     outcome = "timeout"
     t = 0.0
@@ -166,7 +167,10 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
         if best_d < ref_best - sim.no_progress_dist or (lp_cfg.guidance == "path" and rec["k"][-1] != k):
             ref_best, ref_time = best_d, active
         stuck = None
-        if active >= sim.deadlock_time:
+        # the window must lie wholly after the last (re)start: after a replan ``hist`` held only the
+        # current pose, so the very next step compared the robot with itself (displacement 0) and
+        # declared a new deadlock -- all max_replans replans were spent in 3 consecutive steps
+        if active - clock0 >= sim.deadlock_time:
             j = len(hist) - 1
             while j > 0 and hist[j][0] > active - sim.deadlock_time:
                 j -= 1
@@ -187,6 +191,7 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
                 k = 1
                 events.append({"t": t, "kind": "replan", "reason": stuck, "x": x, "y": y})
                 hist = [(active, x, y)]
+                clock0 = active
                 ref_best, ref_time = best_d, active
                 continue
             outcome = stuck
