@@ -1,7 +1,12 @@
 """beta = beta0 * (1 + k * rho) when rho > rho_th, else beta0 (SPEC §4.4, our reading).
 
 The paper compares a fixed weight with three adaptive strategies of rising magnitude and adopts
-strategy 2; its formulas are lost. The k of each strategy is a calibrated default (README).
+strategy 2; its formulas are lost. The k of each strategy (0.75 / 1.5 / 3.0) is a default in the
+useful range of SPEC §4.4 ([0.5, 3], rising). On `paper-corridor` (2 m corridor, 30 jittered runs)
+k does not separate the strategies' speeds: beta scales every candidate alike, and in a straight
+corridor the endpoint gap does not depend on the candidate's speed, so beta changes the clearance
+kept to a moving square (min gap 0.19 m fixed -> 0.44 m adaptive-2/3), not the speed (all
+0.400-0.403 m/s). The k are therefore not calibrated on speed (maps/README.md, paper-corridor).
 """
 
 from __future__ import annotations
