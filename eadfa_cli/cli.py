@@ -17,6 +17,7 @@ from .commands import plan as plan_cmd
 from .commands import plugins as plugins_cmd
 from .commands import render as render_cmd
 from .commands import simulate as simulate_cmd
+from .commands import sweep as sweep_cmd
 from .errors import EXIT_INPUT, EXIT_INTERNAL, EadfaError
 
 app = typer.Typer(
@@ -47,6 +48,7 @@ def _root(
 app.command("plan", help=plan_cmd.__doc__)(plan_cmd.plan)
 app.command("simulate", help=simulate_cmd.__doc__)(simulate_cmd.simulate)
 app.command("render", help=render_cmd.__doc__)(render_cmd.render)
+app.command("sweep", help=sweep_cmd.__doc__)(sweep_cmd.sweep)
 app.command("plugins", help=plugins_cmd.__doc__)(plugins_cmd.plugins)
 
 

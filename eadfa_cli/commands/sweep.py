@@ -1,0 +1,143 @@
+"""Run a parameter sweep: every cell (scenario x planner x grid) x its seeded runs.
+
+  eadfa sweep table5-strategies --jobs 2 --out out/t5        a bundled sweep
+  eadfa sweep my-sweep.toml --runs 5 --format csv > cells.csv
+  eadfa sweep table4-saturation --out out/t4 --resume         continue a killed sweep
+  eadfa sweep compare --dask tcp://scheduler:8786             the same runs on a Dask cluster
+
+Finished runs stream to OUT/runs.jsonl (one JSON line each, readable by pandas/duckdb);
+the aggregated table (mean, std, 95 % CI per metric; success and collision-free rates) goes to
+stdout. Exit codes: 0 done, 2 bad input.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+FORMATS = ("table", "csv", "json", "markdown", "latex")
+
+
+def sweep(
+    sweep_ref: Annotated[str, typer.Argument(metavar="SWEEP", help="Bundled sweep name or sweep file (.toml).")],
+    runs: Annotated[int | None, typer.Option(min=1, help="Runs per cell (overrides the file's).")] = None,
+    jobs: Annotated[int | None, typer.Option(min=1, help="Local worker processes (default: all cores).")] = None,
+    out: Annotated[str | None, typer.Option(help="Output folder (default: out/sweeps/NAME).")] = None,
+    resume: Annotated[bool, typer.Option("--resume", help="Continue OUT/runs.jsonl: run only what is missing.")] = False,
+    dask: Annotated[str | None, typer.Option(help="Address of a Dask distributed scheduler to run on.")] = None,
+    fmt: Annotated[str, typer.Option("--format", help="table | csv | json | markdown | latex (stdout).")] = "table",
+    quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
+) -> int:
+    """Run a parameter sweep (cells x seeded runs), streaming every run to OUT/runs.jsonl."""
+    import os
+
+    from ..errors import ConfigError
+    from ..sweep import aggregate, load_sweep, run_specs, run_sweep
+
+    if fmt not in FORMATS:
+        raise ConfigError(f"unknown format {fmt!r} (one of {', '.join(FORMATS)})", source="--format")
+    sw = load_sweep(sweep_ref)
+    if runs is not None:
+        sw = sw.model_copy(update={"runs": runs})
+    out_dir = Path(out or Path("out") / "sweeps" / sw.name)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise ConfigError("--out must be a folder", source=str(out_dir))
+    total = len(run_specs(sw))
+    jobs = jobs or os.cpu_count() or 1
+    progress = None
+    if not quiet:
+        from rich.console import Console
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+        progress = Progress(TextColumn(f"[bold]{sw.name}"), BarColumn(), MofNCompleteColumn(),
+                            TextColumn("{task.fields[failed]} failed"), TimeRemainingColumn(),
+                            console=Console(stderr=True), transient=True)
+    failed = 0
+
+    def on_done(rec):
+        nonlocal failed
+        if not rec.get("reached"):
+            failed += 1
+        if progress is not None:
+            progress.update(task, advance=1, failed=failed)
+
+    if progress is not None:
+        progress.start()
+        task = progress.add_task("runs", total=total, failed=0)
+        already = 0
+        runs_path = out_dir / "runs.jsonl"
+        if resume and runs_path.exists():
+            from ..sweep import read_done
+
+            already = len(read_done(runs_path))
+        progress.update(task, completed=min(already, total))
+    try:
+        records = run_sweep(sw, out_dir, jobs, resume, dask, on_done)
+    finally:
+        if progress is not None:
+            progress.stop()
+    rows = aggregate(records, sw)
+    _emit(rows, fmt, sw)
+    import json
+
+    from ..io import atomic_write_text
+
+    atomic_write_text(out_dir / "cells.json", json.dumps({"sweep": sw.model_dump(mode="json"), "cells": rows}))
+    return 0
+
+
+def _emit(rows, fmt, sw):
+    import csv
+    import io
+    import json
+    import sys
+
+    swept = ["scenario", "planner", *sw.grid, *sw.zip]
+    cols = swept + ["n", "success_rate", "clean_success_rate", "avg_speed_mean", "avg_speed_ci95", "length_mean",
+                    "length_ci95", "travel_time_mean", "contacts_static_mean", "contacts_dynamic_mean"]
+    if fmt == "json":
+        print(json.dumps({"sweep": sw.name, "cells": rows}))
+        return
+    if fmt == "csv":
+        flat = [{k: (json.dumps(v) if isinstance(v, dict) else v) for k, v in r.items()} for r in rows]
+        keys = list(flat[0]) if flat else cols
+        buf = io.StringIO()
+        w = csv.DictWriter(buf, fieldnames=keys)
+        w.writeheader()
+        w.writerows(flat)
+        sys.stdout.write(buf.getvalue())
+        return
+
+    def cell(v):
+        if v is None:
+            return "-"
+        if isinstance(v, float):
+            return f"{v:.4g}"
+        return str(v)
+
+    if fmt in ("markdown", "latex"):
+        head = [c.replace("_", " ") for c in cols]
+        body = [[cell(r.get(c)) for c in cols] for r in rows]
+        if fmt == "markdown":
+            print("| " + " | ".join(head) + " |")
+            print("|" + "---|" * len(cols))
+            for b in body:
+                print("| " + " | ".join(b) + " |")
+        else:
+            print("\\begin{tabular}{" + "l" * len(cols) + "}")
+            print(" & ".join(h.replace("%", "\\%") for h in head) + " \\\\ \\hline")
+            for b in body:
+                print(" & ".join(x.replace("_", "\\_") for x in b) + " \\\\")
+            print("\\end{tabular}")
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    t = Table(title=f"sweep {sw.name}: {len(rows)} cells")
+    for c in cols:
+        t.add_column(c.replace("_", " "), justify="right" if c not in swept else "left")
+    for r in rows:
+        t.add_row(*[cell(r.get(c)) for c in cols])
+    Console(width=max(Console().width, 160)).print(t)

@@ -1,0 +1,293 @@
+"""Parameter sweeps: cells (scenario x planner x grid of dotted keys x zipped lists) x seeded runs.
+
+Runs stream to ``DIR/runs.jsonl`` as they finish, one flushed line each, so a sweep killed at any
+moment loses no finished run; ``resume`` runs only what is missing. Executors: local processes
+(``jobs``) or an existing Dask distributed scheduler (``dask``, optional extra ``[dask]``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from .config import bundled_dir, format_validation_error, read_config_file
+from .errors import ConfigError
+
+METRICS = ("length", "travel_time", "avg_speed", "min_gap", "heading_change_deg", "steps", "step_ms",
+           "collisions.static", "collisions.dynamic")
+
+
+class SweepConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    name: str = "sweep"
+    description: str = ""
+    scenarios: list[str] = Field(min_length=1)
+    planners: list[str] = Field(default_factory=lambda: ["ea-dfa"], min_length=1)
+    runs: int = Field(1, ge=1)
+    seed: int = Field(0, ge=0, description="first seed; run i of a cell uses seed + i")
+    base: dict[str, Any] = Field(default_factory=dict, description="dotted key -> value, every run")
+    grid: dict[str, list[Any]] = Field(default_factory=dict, description="dotted key -> values (product)")
+    zip: dict[str, list[Any]] = Field(default_factory=dict, description="dotted key -> values (zipped)")
+
+    @field_validator("grid", "zip")
+    @classmethod
+    def _non_empty(cls, v):
+        for k, vals in v.items():
+            if not isinstance(vals, list) or not vals:
+                raise ValueError(f"{k!r} needs a non-empty list of values")
+        return v
+
+    @field_validator("zip")
+    @classmethod
+    def _same_length(cls, v):
+        lengths = {len(vals) for vals in v.values()}
+        if len(lengths) > 1:
+            raise ValueError(f"zipped lists must have one length, got {sorted(lengths)}")
+        return v
+
+
+def bundled_sweeps() -> dict[str, Path]:
+    return {p.stem: p for p in sorted((bundled_dir("configs") / "sweeps").glob("*.toml"))}
+
+
+def load_sweep(ref: str) -> SweepConfig:
+    path = Path(ref)
+    if not path.exists() and not path.suffix:
+        known = bundled_sweeps()
+        if ref not in known:
+            import difflib
+
+            close = difflib.get_close_matches(ref, list(known), n=3, cutoff=0.4)
+            hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+            raise ConfigError(f"no sweep file or bundled sweep named {ref!r}{hint} (bundled: {', '.join(known)})")
+        path = known[ref]
+    data = read_config_file(path)
+    try:
+        return SweepConfig.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(format_validation_error(exc, SweepConfig, {}), source=str(path)) from None
+
+
+def _toml_value(v: Any) -> str:
+    return json.dumps(v) if not isinstance(v, bool) else ("true" if v else "false")
+
+
+@dataclass(frozen=True)
+class Cell:
+    scenario: str
+    planner: str
+    params: tuple[tuple[str, Any], ...]  # the swept keys of this cell, in order
+
+    @property
+    def key(self) -> dict[str, Any]:
+        return {"scenario": self.scenario, "planner": self.planner, **dict(self.params)}
+
+    @property
+    def cell_id(self) -> str:
+        blob = json.dumps(self.key, sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(blob.encode()).hexdigest()[:12]
+
+
+def cells(sw: SweepConfig) -> list[Cell]:
+    grid_keys = list(sw.grid)
+    grid_vals = [sw.grid[k] for k in grid_keys]
+    zip_keys = list(sw.zip)
+    zipped = list(zip(*[sw.zip[k] for k in zip_keys])) if zip_keys else [()]
+    out = []
+    for scen in sw.scenarios:
+        for planner in sw.planners:
+            for combo in itertools.product(*grid_vals):
+                for z in zipped:
+                    params = tuple(zip(grid_keys, combo)) + tuple(zip(zip_keys, z))
+                    out.append(Cell(scen, planner, params))
+    return out
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    cell: Cell
+    seed: int
+    overrides: tuple[str, ...]
+
+    @property
+    def run_id(self) -> str:
+        return f"{self.cell.cell_id}-{self.seed}"
+
+
+def run_specs(sw: SweepConfig) -> list[RunSpec]:
+    specs = []
+    for cell in cells(sw):
+        sets = [f'planner="{cell.planner}"']
+        sets += [f"{k}={_toml_value(v)}" for k, v in sw.base.items()]
+        sets += [f"{k}={_toml_value(v)}" for k, v in cell.params]
+        for i in range(sw.runs):
+            specs.append(RunSpec(cell, sw.seed + i, tuple(sets)))
+    return specs
+
+
+_WORLD_CACHE: dict[tuple, Any] = {}
+
+
+def execute(spec: RunSpec) -> dict:
+    """One run -> one JSONL record (metrics, cell, seed, config hash). Runs in a worker process."""
+    from . import __version__
+    from .commands._common import load_world
+    from .config import config_hash
+    from .errors import EadfaError
+    from .sim import simulate
+
+    key = (spec.cell.scenario, spec.overrides)
+    try:
+        if key not in _WORLD_CACHE:
+            if len(_WORLD_CACHE) > 32:
+                _WORLD_CACHE.clear()
+            _WORLD_CACHE[key] = load_world(spec.cell.scenario, list(spec.overrides), {})
+        scn, _, grid, _ = _WORLD_CACHE[key]
+        m = simulate(scn, grid, seed=spec.seed).metrics
+        rec = {"run_id": spec.run_id, "cell_id": spec.cell.cell_id, **spec.cell.key, "seed": spec.seed,
+               "config_hash": config_hash(scn), "version": __version__, "error": None, **m}
+    except EadfaError as exc:
+        rec = {"run_id": spec.run_id, "cell_id": spec.cell.cell_id, **spec.cell.key, "seed": spec.seed,
+               "error": str(exc), "outcome": "error", "reached": False}
+    return rec
+
+
+def read_done(path: Path) -> dict[str, dict]:
+    """Finished runs in runs.jsonl by run_id; a torn last line (killed mid-write) is dropped."""
+    done: dict[str, dict] = {}
+    if not path.exists():
+        return done
+    with path.open("rb") as f:
+        data = f.read()
+    good_end = 0
+    for line in data.splitlines(keepends=True):
+        if not line.endswith(b"\n"):
+            break
+        try:
+            rec = json.loads(line)
+        except json.JSONDecodeError:
+            break
+        done[rec["run_id"]] = rec
+        good_end += len(line)
+    if good_end != len(data):  # cut the torn tail so appends start on a fresh line
+        with path.open("r+b") as f:
+            f.truncate(good_end)
+    return done
+
+
+def run_sweep(sw: SweepConfig, out_dir: Path, jobs: int, resume: bool, dask: str | None = None,
+              on_done: Callable[[dict], None] | None = None) -> list[dict]:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    runs_path = out_dir / "runs.jsonl"
+    meta = out_dir / "sweep.json"
+    specs = run_specs(sw)
+    if runs_path.exists() and not resume:
+        raise ConfigError(f"{runs_path} exists: pass --resume to continue it, or choose another --out")
+    done = read_done(runs_path) if resume else {}
+    wanted = {s.run_id for s in specs}
+    todo = [s for s in specs if s.run_id not in done]
+    meta.write_text(json.dumps({"sweep": sw.model_dump(mode="json"), "runs": len(specs)}, indent=2))
+    with runs_path.open("a", encoding="utf-8") as f:
+        for rec in _executor(todo, jobs, dask):
+            f.write(json.dumps(rec) + "\n")
+            f.flush()
+            done[rec["run_id"]] = rec
+            if on_done:
+                on_done(rec)
+    return [done[s.run_id] for s in specs if s.run_id in done and s.run_id in wanted]
+
+
+def _executor(todo: list[RunSpec], jobs: int, dask: str | None) -> Iterator[dict]:
+    if not todo:
+        return
+    if dask:
+        try:
+            from distributed import Client, as_completed
+        except ImportError:
+            raise ConfigError("--dask needs the optional extra: pip install 'eadfa[dask]'") from None
+        client = dask if not isinstance(dask, str) else Client(dask)
+        try:
+            futures = client.map(execute, todo, pure=False)
+            for fut in as_completed(futures):
+                yield fut.result()
+        finally:
+            if isinstance(dask, str):
+                client.close()
+        return
+    if jobs <= 1:
+        for spec in todo:
+            yield execute(spec)
+        return
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    ctx = mp.get_context("spawn")  # no fork: the parent runs a progress thread
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+        futs = [pool.submit(execute, s) for s in todo]
+        for fut in as_completed(futs):
+            yield fut.result()
+
+
+# ---------------------------------------------------------------------------------------------
+# aggregation
+
+
+def _get(rec: dict, dotted: str):
+    v: Any = rec
+    for p in dotted.split("."):
+        if not isinstance(v, dict) or p not in v:
+            return None
+        v = v[p]
+    return v
+
+
+def aggregate(records: list[dict], sw: SweepConfig) -> list[dict]:
+    """Per cell: n, success rate, collision-free success rate, mean/std/95 % CI per metric."""
+    by_cell: dict[str, list[dict]] = {}
+    order: list[Cell] = cells(sw)
+    for r in records:
+        by_cell.setdefault(r["cell_id"], []).append(r)
+    rows = []
+    for cell in order:
+        rs = sorted(by_cell.get(cell.cell_id, []), key=lambda r: r["seed"])
+        if not rs:
+            continue
+        row: dict[str, Any] = {**cell.key, "n": len(rs)}
+        reached = [bool(r.get("reached")) for r in rs]
+        clean = [bool(r.get("reached")) and _get(r, "collisions.static") == 0 and _get(r, "collisions.dynamic") == 0
+                 for r in rs]
+        row["success_rate"] = sum(reached) / len(rs)
+        row["clean_success_rate"] = sum(clean) / len(rs)  # reached with 0 contacts; never counts a failure
+        row["errors"] = sum(1 for r in rs if r.get("error"))
+        outcomes: dict[str, int] = {}
+        for r in rs:
+            outcomes[r.get("outcome", "error")] = outcomes.get(r.get("outcome", "error"), 0) + 1
+        row["outcomes"] = outcomes
+        for m in METRICS:
+            vals = [float(v) for v in (_get(r, m) for r in rs) if v is not None and not r.get("error")]
+            name = m.replace("collisions.", "contacts_")
+            if not vals:
+                row[f"{name}_mean"] = row[f"{name}_std"] = row[f"{name}_ci95"] = None
+                continue
+            mean = sum(vals) / len(vals)
+            std = math.sqrt(sum((v - mean) ** 2 for v in vals) / (len(vals) - 1)) if len(vals) > 1 else 0.0
+            row[f"{name}_mean"] = mean
+            row[f"{name}_std"] = std
+            row[f"{name}_ci95"] = _t95(len(vals)) * std / math.sqrt(len(vals)) if len(vals) > 1 else 0.0
+        rows.append(row)
+    return rows
+
+
+def _t95(n: int) -> float:
+    """Two-sided 95 % Student-t quantile for n-1 degrees of freedom."""
+    from scipy.stats import t
+
+    return float(t.ppf(0.975, n - 1))

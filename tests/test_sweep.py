@@ -1,0 +1,135 @@
+"""`eadfa sweep`: cells, streaming, SIGKILL + resume, aggregation, formats, Dask."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from eadfa_cli.sweep import SweepConfig, aggregate, cells, read_done, run_specs, run_sweep
+
+SMALL = """
+name = "small"
+scenarios = ["paper-20x20-s2"]
+planners = ["ea-dfa", "dwa"]
+runs = 3
+seed = 5
+[base]
+"sim.jitter" = true
+"sim.max_time" = 20.0
+[grid]
+"local_planner.k_sat" = [1.0, 2.0]
+"""
+
+
+def _cmd():
+    exe = shutil.which("eadfa")
+    return [exe] if exe else [sys.executable, "-c", "from eadfa_cli.cli import main; main()"]
+
+
+def _sweep(tmp_path, text=SMALL, name="small.toml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_cells_are_the_product_and_seeds_are_recorded():
+    import tomllib
+
+    sw = SweepConfig.model_validate(tomllib.loads(SMALL))
+    cs = cells(sw)
+    assert len(cs) == 4 and len({c.cell_id for c in cs}) == 4
+    specs = run_specs(sw)
+    assert len(specs) == 12 and sorted({s.seed for s in specs}) == [5, 6, 7]
+    assert any('local_planner.k_sat=1.0' in s.overrides for s in specs)
+
+
+def test_runs_stream_and_aggregate(tmp_path):
+    import tomllib
+
+    sw = SweepConfig.model_validate(tomllib.loads(SMALL))
+    recs = run_sweep(sw, tmp_path / "out", jobs=1, resume=False)
+    lines = (tmp_path / "out" / "runs.jsonl").read_text().splitlines()
+    assert len(lines) == 12 and all(json.loads(ln)["seed"] in (5, 6, 7) for ln in lines)
+    rows = aggregate(recs, sw)
+    assert len(rows) == 4 and all(r["n"] == 3 for r in rows)
+    for r in rows:
+        assert 0.0 <= r["clean_success_rate"] <= r["success_rate"] <= 1.0
+        # a run that did not reach never counts as collision-free
+    # the same seeds give the same numbers
+    again = run_sweep(sw, tmp_path / "again", jobs=2, resume=False)
+    key = lambda r: r["run_id"]  # noqa: E731
+    for a, b in zip(sorted(recs, key=key), sorted(again, key=key)):
+        assert a["length"] == b["length"] and a["outcome"] == b["outcome"]
+
+
+def test_sigkill_then_resume_loses_and_duplicates_nothing(tmp_path):
+    sweep_file = _sweep(tmp_path, SMALL.replace("runs = 3", "runs = 6").replace('"sim.max_time" = 20.0',
+                                                                               '"sim.max_time" = 40.0'))
+    out = tmp_path / "out"
+    # its own process group: SIGKILL takes the sweep and its worker processes down at once
+    proc = subprocess.Popen([*_cmd(), "sweep", str(sweep_file), "--out", str(out), "--jobs", "2", "--quiet",
+                             "--format", "json"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    runs = out / "runs.jsonl"
+    deadline = time.time() + 120
+    while time.time() < deadline and (not runs.exists() or len(runs.read_bytes().splitlines()) < 3):
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=30)
+    partial = read_done(runs)
+    assert 3 <= len(partial) < 24, "the kill should land mid-sweep"
+    res = subprocess.run([*_cmd(), "sweep", str(sweep_file), "--out", str(out), "--jobs", "2", "--quiet",
+                          "--resume", "--format", "json"], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    ids = [json.loads(ln)["run_id"] for ln in runs.read_text().splitlines()]
+    assert len(ids) == 24 and len(set(ids)) == 24  # every run exactly once
+    doc = json.loads(res.stdout)
+    assert [c["n"] for c in doc["cells"]] == [6, 6, 6, 6]
+
+
+def test_formats_and_bad_sweeps(cli, tmp_path):
+    sw = _sweep(tmp_path, SMALL.replace("runs = 3", "runs = 1"))
+    code, out, err = cli("sweep", str(sw), "--out", str(tmp_path / "o"), "--jobs", "1", "--quiet", "--format", "csv")
+    assert code == 0, err
+    assert out.splitlines()[0].startswith("scenario,planner,local_planner.k_sat,n,")
+    assert len(out.strip().splitlines()) == 5
+    code, out, _ = cli("sweep", str(sw), "--out", str(tmp_path / "o"), "--resume", "--quiet", "--format", "markdown")
+    assert code == 0 and out.startswith("| scenario | planner |")
+    bad = _sweep(tmp_path, SMALL.replace('"local_planner.k_sat" = [1.0, 2.0]', '"local_planner.k_sat" = []'),
+                 name="bad.toml")
+    code, _, err = cli("sweep", str(bad), "--out", str(tmp_path / "b"))
+    assert code == 2 and "non-empty list" in err
+    code, _, err = cli("sweep", "table5-strategie")
+    assert code == 2 and "did you mean 'table5-strategies'" in err
+    code, _, err = cli("sweep", str(sw), "--out", str(tmp_path / "o"), "--quiet")
+    assert code == 2 and "--resume" in err
+
+
+def test_bundled_sweeps_load():
+    from eadfa_cli.sweep import bundled_sweeps, load_sweep
+
+    names = set(bundled_sweeps())
+    assert {"table4-saturation", "table5-strategies", "compare", "ablation"} <= names
+    for n in names:
+        assert run_specs(load_sweep(n))
+
+
+def test_dask_gives_the_same_numbers_as_local(tmp_path):
+    distributed = pytest.importorskip("distributed", reason="the optional [dask] extra is not installed")
+    import tomllib
+
+    sw = SweepConfig.model_validate(tomllib.loads(SMALL.replace("runs = 3", "runs = 2")))
+    local = aggregate(run_sweep(sw, tmp_path / "local", jobs=1, resume=False), sw)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as lc:
+        with distributed.Client(lc) as client:
+            remote = aggregate(run_sweep(sw, tmp_path / "dask", jobs=1, resume=False, dask=client), sw)
+    drop = ("step_ms_mean", "step_ms_std", "step_ms_ci95")
+    strip = [{k: v for k, v in r.items() if k not in drop} for r in local]
+    assert strip == [{k: v for k, v in r.items() if k not in drop} for r in remote]
