@@ -82,15 +82,15 @@ def test_out_record_renders_and_explains_the_recorded_choice(cli, tmp_path):
     assert code == 0, err and png.read_bytes()[:4] == b"\x89PNG"
 
 
-def test_gif_has_the_expected_frame_count(cli, tmp_path):
+def test_gif_of_a_whole_30x30_s2_run_has_the_expected_frame_count(cli, tmp_path):
     import imageio.v3 as iio
 
     gif = tmp_path / "run.gif"
-    code, out, err = cli("simulate", SCEN, "--gif", str(gif), "--stride", "20", "--json")
+    code, out, err = cli("simulate", "paper-30x30-s2", "--gif", str(gif), "--stride", "50", "--json")
     assert code in (0, 3), err
     steps = json.loads(out)["steps"]
     frames = iio.imread(gif, index=None)
-    expected = len(range(0, steps, 20)) + (0 if (steps - 1) % 20 == 0 else 1)
+    expected = len(range(0, steps, 50)) + (0 if (steps - 1) % 50 == 0 else 1)
     assert frames.shape[0] == expected
     assert list(tmp_path.iterdir()) == [gif]
 
