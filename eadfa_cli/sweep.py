@@ -20,6 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from .config import bundled_dir, format_validation_error, read_config_file
 from .errors import ConfigError
+from .io import atomic_write_text
 
 METRICS = ("length", "travel_time", "avg_speed", "min_gap", "heading_change_deg", "steps", "step_ms",
            "collisions.static", "collisions.dynamic")
@@ -194,7 +195,7 @@ def run_sweep(sw: SweepConfig, out_dir: Path, jobs: int, resume: bool, dask: str
     done = read_done(runs_path) if resume else {}
     wanted = {s.run_id for s in specs}
     todo = [s for s in specs if s.run_id not in done]
-    meta.write_text(json.dumps({"sweep": sw.model_dump(mode="json"), "runs": len(specs)}, indent=2))
+    atomic_write_text(meta, json.dumps({"sweep": sw.model_dump(mode="json"), "runs": len(specs)}, indent=2))
     with runs_path.open("a", encoding="utf-8") as f:
         for rec in _executor(todo, jobs, dask):
             f.write(json.dumps(rec) + "\n")

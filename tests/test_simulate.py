@@ -104,3 +104,8 @@ def test_bad_simulate_inputs(cli):
     assert code == 2 and "predict_time" in err
     code, _, err = cli("simulate", SCEN, "--set", 'obstacles=[{kind="pingpong", points=[[1,1],[2,2]]}]')
     assert code == 2 and "speed" in err
+
+
+def test_wall_time_guard_ends_a_run():
+    scn, _, r = run(SCEN, "sim.wall_time_limit=0.001")
+    assert r.metrics["outcome"] == "wall_time" and not r.metrics["reached"]
