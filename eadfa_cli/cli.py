@@ -71,6 +71,16 @@ def _click_exceptions():
     return pick("NoArgsIsHelpError"), pick("UsageError"), pick("Abort"), pick("ClickException"), pick("Exit")
 
 
+def _interrupted(exc: BaseException) -> bool:
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
+
+
 def main(argv: list[str] | None = None) -> None:
     """Console entry point: runs the app, turns every known error into one line + exit code."""
     no_args, usage, abort, click_exc, exit_exc = _click_exceptions()
@@ -101,6 +111,9 @@ def main(argv: list[str] | None = None) -> None:
         sys.stderr.close()
         sys.exit(0)
     except Exception as exc:  # a bug: still one line, unless asked for the traceback
+        if _interrupted(exc):  # Ctrl-C inside a library that wraps it (numba while compiling)
+            error_line("interrupted")
+            sys.exit(130)
         if os.environ.get("EADFA_DEBUG"):
             raise
         error_line(f"internal error: {type(exc).__name__}: {exc} (set EADFA_DEBUG=1 for the traceback)")
