@@ -16,6 +16,7 @@ from . import __version__
 from .commands import plan as plan_cmd
 from .commands import plugins as plugins_cmd
 from .commands import render as render_cmd
+from .commands import report as report_cmd
 from .commands import simulate as simulate_cmd
 from .commands import sweep as sweep_cmd
 from .errors import EXIT_INPUT, EXIT_INTERNAL, EadfaError
@@ -49,6 +50,7 @@ app.command("plan", help=plan_cmd.__doc__)(plan_cmd.plan)
 app.command("simulate", help=simulate_cmd.__doc__)(simulate_cmd.simulate)
 app.command("render", help=render_cmd.__doc__)(render_cmd.render)
 app.command("sweep", help=sweep_cmd.__doc__)(sweep_cmd.sweep)
+app.command("report", help=report_cmd.__doc__)(report_cmd.report)
 app.command("plugins", help=plugins_cmd.__doc__)(plugins_cmd.plugins)
 
 

@@ -29,6 +29,7 @@ def sweep(
     dask: Annotated[str | None, typer.Option(help="Address of a Dask distributed scheduler to run on.")] = None,
     fmt: Annotated[str, typer.Option("--format", help="table | csv | json | markdown | latex (stdout).")] = "table",
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
+    report: Annotated[bool, typer.Option("--report", help="Also write OUT/report.md (see `eadfa report`).")] = False,
 ) -> int:
     """Run a parameter sweep (cells x seeded runs), streaming every run to OUT/runs.jsonl."""
     import os
@@ -85,6 +86,10 @@ def sweep(
     from ..io import atomic_write_text
 
     atomic_write_text(out_dir / "cells.json", json.dumps({"sweep": sw.model_dump(mode="json"), "cells": rows}))
+    if report:
+        from ..report import write_report
+
+        write_report(out_dir)
     return 0
 
 
