@@ -157,6 +157,21 @@ def fmt(value, kind: str) -> str:
         return f"{value:,}"
     if kind == "M":
         return f"{value / 1e6:.2f} M"
+    if kind in ("f0", "f1", "f3"):
+        return f"{value:,.{kind[1]}f}"
+    if kind == "f2s":
+        return f"{value:.2f}"
+    if kind == "range_f2s":
+        return f"{value[0]:.2f}–{value[1]:.2f}"
+    if kind == "range_f0":
+        return f"{value[0]:,.0f}–{value[1]:,.0f}"
+    if kind == "pct":
+        return f"{100 * value:.1f} %"
+    if kind == "rate":  # events per second, 3 significant digits with k / M suffix
+        for div, suf in ((1e6, " M"), (1e3, " k"), (1.0, "")):
+            if abs(value) >= div or div == 1.0:
+                v = value / div
+                return f"{v:.3g}{suf}" if v < 1000 else f"{v:,.0f}{suf}"
     return str(value)
 
 
@@ -221,6 +236,7 @@ def write_results(out_dir: Path, name: str, tables: list[Table], machine: dict, 
     lines = [f"## Benchmark: {name}", "", "Machine: " + ", ".join(
         f"{k} {v}" for k, v in machine.items() if k != "peers") + "; peers: " + ", ".join(
         f"{k} {v}" for k, v in machine["peers"].items()), ""]
-    lines += [f"{k}: {v}" for k, v in meta.items()] + [""]
+    lines += [f"{k}: {v}" if isinstance(v, (str, int, float, bool, type(None))) else f"{k}: (in {js.name})"
+              for k, v in meta.items()] + [""]
     _atomic_write(md, "\n".join(lines) + "\n" + "\n".join(t.markdown() for t in tables))
     return [js, md]
