@@ -29,42 +29,46 @@ class MovingObstacle:
     start_time: float = 0.0  # s: the obstacle stays at its first point until then
     name: str = ""
 
-    @property
-    def half(self) -> float:
-        return 0.5 * self.size
-
-    def _legs(self) -> tuple[np.ndarray, np.ndarray]:
+    def __post_init__(self):
+        # the legs of the path, computed once: position(t) is called twice per control step
         pts = self.points
         if self.kind == "pingpong":
             pts = np.vstack([pts[0], pts[1], pts[0]])
         elif self.kind == "waypoints" and self.loop:
             pts = np.vstack([pts, pts[:1]])
         seg = np.diff(pts, axis=0)
-        return pts, np.hypot(seg[:, 0], seg[:, 1])
+        lens = np.hypot(seg[:, 0], seg[:, 1])
+        object.__setattr__(self, "_leg_pts", pts.tolist())
+        object.__setattr__(self, "_leg_lens", lens.tolist())
+        object.__setattr__(self, "_total", float(lens.sum()))
+
+    @property
+    def half(self) -> float:
+        return 0.5 * self.size
 
     def position(self, t: float) -> tuple[float, float]:
         """Centre at time t (s)."""
         t = max(0.0, t - self.start_time)
         if self.kind == "linear":
             t = min(t, self.stop_time)
-            p = self.points[0] + self.direction * self.speed * t
-            return float(p[0]), float(p[1])
-        pts, lens = self._legs()
-        total = float(lens.sum())
+            d = self.speed * t
+            p = self._leg_pts[0]
+            return p[0] + float(self.direction[0]) * d, p[1] + float(self.direction[1]) * d
+        pts, lens, total = self._leg_pts, self._leg_lens, self._total
         if total == 0.0 or self.speed == 0.0:
-            return float(pts[0, 0]), float(pts[0, 1])
+            return pts[0][0], pts[0][1]
         s = self.speed * t
         if self.kind == "pingpong" or self.loop:
             s = math.fmod(s, total)
         elif s >= total:
-            return float(pts[-1, 0]), float(pts[-1, 1])
+            return pts[-1][0], pts[-1][1]
         for k, ln in enumerate(lens):
             if s <= ln or k == len(lens) - 1:
                 f = 0.0 if ln == 0 else min(1.0, s / ln)
-                p = pts[k] + f * (pts[k + 1] - pts[k])
-                return float(p[0]), float(p[1])
+                a, b = pts[k], pts[k + 1]
+                return a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])
             s -= ln
-        return float(pts[-1, 0]), float(pts[-1, 1])  # pragma: no cover
+        return pts[-1][0], pts[-1][1]  # pragma: no cover
 
     def velocity(self, t: float, eps: float = 1e-3) -> tuple[float, float]:
         """Velocity at time t (m/s), a finite difference of ``position`` (exact on straight legs)."""
