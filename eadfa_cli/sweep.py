@@ -230,7 +230,13 @@ def _executor(todo: list[RunSpec], jobs: int, dask: str | None) -> Iterator[dict
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    ctx = mp.get_context("spawn")  # no fork: the parent runs a progress thread
+    # not fork (the parent runs a progress thread); a fork server that has imported eadfa and
+    # loaded the cached kernels once, so each worker forked from it starts warm
+    if "forkserver" in mp.get_all_start_methods():
+        ctx = mp.get_context("forkserver")
+        ctx.set_forkserver_preload(["eadfa_cli._worker_warm"])
+    else:  # pragma: no cover - Windows, macOS without forkserver
+        ctx = mp.get_context("spawn")
     with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
         futs = [pool.submit(execute, s) for s in todo]
         for fut in as_completed(futs):
