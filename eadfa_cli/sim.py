@@ -102,6 +102,7 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
     step = 0
     n_steps_max = int(math.ceil(sim.max_time / dt))
     step_time = 0.0
+    dyn, dyn_t = None, None  # the obstacle state and the time it was computed for
     while step < n_steps_max:
         if math.hypot(target[0] - x, target[1] - y) < lp_cfg.goal_tolerance:
             outcome = "reached"
@@ -114,7 +115,7 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
             goal = (float(path[k, 0]), float(path[k, 1]))
         else:
             goal = target
-        dyn = state_arrays(obstacles, t)
+        dyn = state_arrays(obstacles, t) if dyn_t != t else dyn  # computed after the last move
         t0 = time.perf_counter()
         dec, _, _ = planner.evaluate((x, y, th, v, w), goal, target, dyn, rho_point)
         step_time += time.perf_counter() - t0
@@ -137,6 +138,7 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
         step += 1
         rho_point = (dec.end[0], dec.end[1]) if dec.index >= 0 else (x, y)
         dyn = state_arrays(obstacles, t)
+        dyn_t = t
         obs_track.append(np.column_stack([dyn[0], dyn[1]]) if obstacles else np.zeros((0, 2)))
         gs, gd = _point_gaps(grid, robot.radius, x, y, dyn[0], dyn[1], dyn[4])
         rec["gap_static"].append(gs)
