@@ -214,6 +214,18 @@ def bundled_dir(kind: str) -> Path:
     return Path(str(res.files(f"eadfa_{kind}")))
 
 
+def resolve_ref(ref: str, known: dict[str, Path], what: str) -> Path:
+    """A file path, or a bundled name (no suffix) looked up in ``known``, with "did you mean"."""
+    path = Path(ref)
+    if path.exists() or path.suffix:
+        return path
+    if ref not in known:
+        close = difflib.get_close_matches(ref, list(known), n=3, cutoff=0.4)
+        hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+        raise ConfigError(f"no {what} file or bundled {what} named {ref!r}{hint} (bundled: {', '.join(known)})")
+    return known[ref]
+
+
 def bundled_scenarios() -> dict[str, Path]:
     folder = bundled_dir("configs") / "scenarios"
     return {p.stem: p for p in sorted(folder.glob("*.toml"))}
@@ -369,15 +381,7 @@ def load_scenario(ref: str | None = None, overrides: list[str] | tuple[str, ...]
     scenario_data: dict[str, Any] = {}
     scenario_path: Path | None = None
     if ref:
-        path = Path(ref)
-        if not path.exists() and not path.suffix:
-            known = bundled_scenarios()
-            if ref not in known:
-                close = difflib.get_close_matches(ref, list(known), n=3, cutoff=0.4)
-                hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
-                raise ConfigError(f"no scenario file or bundled scenario named {ref!r}{hint} "
-                                  f"(bundled: {', '.join(known)})")
-            path = known[ref]
+        path = resolve_ref(ref, bundled_scenarios(), "scenario")
         scenario_data = read_config_file(path)
         scenario_path = path
         base_dir = path.resolve().parent

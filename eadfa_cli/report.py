@@ -783,17 +783,9 @@ def _cells_table(sums: list[CellSum], sw: SweepConfig) -> list[str]:
 
 def _read_runs(path: Path) -> list[dict]:
     """runs.jsonl by run_id (the last line of a run wins); a torn last line is skipped, never cut."""
-    done: dict[str, dict] = {}
-    for line in path.read_bytes().splitlines(keepends=True):
-        if not line.endswith(b"\n"):
-            break
-        try:
-            rec = json.loads(line)
-        except json.JSONDecodeError:
-            break
-        if isinstance(rec, dict) and "run_id" in rec and "cell_id" in rec:
-            done[rec["run_id"]] = rec
-    return list(done.values())
+    from .sweep import parse_runs
+
+    return list(parse_runs(path.read_bytes())[0].values())
 
 
 def _load(out_dir: Path) -> tuple[SweepConfig, dict, list[dict]]:

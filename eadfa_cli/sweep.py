@@ -18,7 +18,7 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from .config import bundled_dir, format_validation_error, read_config_file
+from .config import bundled_dir, format_validation_error, read_config_file, resolve_ref
 from .errors import ConfigError
 from .io import atomic_write_text
 
@@ -60,16 +60,7 @@ def bundled_sweeps() -> dict[str, Path]:
 
 
 def load_sweep(ref: str) -> SweepConfig:
-    path = Path(ref)
-    if not path.exists() and not path.suffix:
-        known = bundled_sweeps()
-        if ref not in known:
-            import difflib
-
-            close = difflib.get_close_matches(ref, list(known), n=3, cutoff=0.4)
-            hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
-            raise ConfigError(f"no sweep file or bundled sweep named {ref!r}{hint} (bundled: {', '.join(known)})")
-        path = known[ref]
+    path = resolve_ref(ref, bundled_sweeps(), "sweep")
     data = read_config_file(path)
     try:
         return SweepConfig.model_validate(data)
@@ -161,13 +152,10 @@ def execute(spec: RunSpec) -> dict:
     return rec
 
 
-def read_done(path: Path) -> dict[str, dict]:
-    """Finished runs in runs.jsonl by run_id; a torn last line (killed mid-write) is dropped."""
+def parse_runs(data: bytes) -> tuple[dict[str, dict], int]:
+    """Records of runs.jsonl by run_id (the last line of a run wins), and the byte length of the
+    complete lines: a torn last line (killed mid-write) ends the parse."""
     done: dict[str, dict] = {}
-    if not path.exists():
-        return done
-    with path.open("rb") as f:
-        data = f.read()
     good_end = 0
     for line in data.splitlines(keepends=True):
         if not line.endswith(b"\n"):
@@ -176,8 +164,18 @@ def read_done(path: Path) -> dict[str, dict]:
             rec = json.loads(line)
         except json.JSONDecodeError:
             break
-        done[rec["run_id"]] = rec
+        if isinstance(rec, dict) and "run_id" in rec and "cell_id" in rec:
+            done[rec["run_id"]] = rec
         good_end += len(line)
+    return done, good_end
+
+
+def read_done(path: Path) -> dict[str, dict]:
+    """Finished runs in runs.jsonl by run_id; a torn last line is cut off the file."""
+    if not path.exists():
+        return {}
+    data = path.read_bytes()
+    done, good_end = parse_runs(data)
     if good_end != len(data):  # cut the torn tail so appends start on a fresh line
         with path.open("r+b") as f:
             f.truncate(good_end)
