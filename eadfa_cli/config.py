@@ -76,9 +76,15 @@ class LocalPlannerConfig(_Model):
     rho_mode: Literal["trajectory-end", "per-candidate"] = "trajectory-end"
     replan: bool = False
     max_replans: int = Field(3, ge=0)
+    goal_visibility: bool = False
+    replan_around_obstacles: bool = False
+    visibility_replan_after: float = Field(2.0, gt=0, description="s")
     goal_tolerance: float = Field(0.2, gt=0, description="m")
     switch_radius: float = Field(1.0, gt=0, description="cells")
     goal_speed_cap: bool = True
+    turn_in_place_deg: float | None = Field(None, gt=0, le=180,
+                                            description="deg; slow to turn_speed while the local goal is this far off the heading")
+    turn_speed: float = Field(0.1, ge=0, description="m/s")
     clearance_cap: float = Field(5.0, gt=0, description="m; obstacles farther than this are not seen")
 
     @field_validator("weights")
@@ -125,6 +131,7 @@ class ObstacleConfig(_Model):
     speed: float = Field(0.0, ge=0, description="m/s (pingpong, waypoints)")
     loop: bool = True
     start_time: float = Field(0.0, ge=0, description="s: waits at its first point until then")
+    group: str | None = Field(None, description="obstacles of one group share their jitter draws")
 
     @model_validator(mode="after")
     def _motion(self):
@@ -164,7 +171,9 @@ PRESETS: dict[str, dict[str, Any]] = {
     "ea-dfa": {"local_planner": {"guidance": "path", "weighting": "adaptive-2", "saturation": True,
                                  "dynamic_obstacles": "current", "initial_heading": "path", "replan": False}},
     "ea-dfa+": {"local_planner": {"guidance": "path", "weighting": "adaptive-2", "saturation": True,
-                                  "dynamic_obstacles": "predictive", "initial_heading": "path", "replan": True}},
+                                  "dynamic_obstacles": "predictive", "initial_heading": "path", "replan": True,
+                                  "goal_visibility": True, "turn_in_place_deg": 90.0,
+                                  "replan_around_obstacles": True}},
 }
 
 
@@ -297,8 +306,8 @@ def deep_merge(base: dict, over: dict, sources: dict[str, str], source: str, pre
 
 
 def parse_override(item: str) -> tuple[list[str], Any]:
-    """``a.b.c=value``; value read as a TOML value (numbers, booleans, arrays, quoted strings),
-    else as a bare string."""
+    """``a.b.c=value``; value read as a TOML value (numbers, booleans, arrays, inline tables,
+    quoted strings), else as JSON (a sweep writes dict values that way), else as a bare string."""
     if "=" not in item:
         raise ConfigError(f"expected dotted.key=value, got {item!r}", source="--set")
     key, _, value = item.partition("=")
@@ -309,7 +318,10 @@ def parse_override(item: str) -> tuple[list[str], Any]:
     try:
         parsed = tomllib.loads(f"v = {value}")["v"]
     except tomllib.TOMLDecodeError:
-        parsed = value
+        try:
+            parsed = json.loads(value) if value[:1] in "{[" else value
+        except json.JSONDecodeError:
+            parsed = value
     return key.split("."), parsed
 
 

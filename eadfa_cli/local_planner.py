@@ -164,6 +164,19 @@ class LocalPlanner:
                 for i in np.nonzero(fast & admissible)[0]:
                     reasons[i] = "above the goal-approach speed cap"
             admissible &= ~fast
+        if cfg.turn_in_place_deg is not None:
+            # ea-dfa+: a local goal behind the robot (after a replan or a detour) is met by
+            # turning slowly; at full speed the weighted sum kept the robot driving away from it
+            # (30x30 S2 jittered: 15 s north into the dead-end room with the goal due south)
+            err = abs((math.atan2(goal[1] - state[1], goal[0] - state[0]) - state[2] + math.pi)
+                      % (2 * math.pi) - math.pi)
+            if err > math.radians(cfg.turn_in_place_deg):
+                cap_t = max(cfg.turn_speed, float(v.min()))
+                fast = v > cap_t + 1e-12
+                if explain:
+                    for i in np.nonzero(fast & admissible)[0]:
+                        reasons[i] = "local goal behind: turning slowly"
+                admissible &= ~fast
         # the safety weight of this step
         dyn_x, dyn_y, _, _, dyn_h = dyn
         if cfg.rho_mode == "per-candidate":
@@ -200,8 +213,15 @@ class LocalPlanner:
             # Only with predictive obstacles: with squares frozen where they stand (ea-dfa) the
             # least-bad rollout is a guess about where they go, and on 30x30 S2 ea-dfa then fled
             # the corridor mouth and deadlocked (it reaches with braking).
-            tc = np.where(first >= 0, first, np.iinfo(np.int64).max)
-            order = np.lexsort((np.abs(w), v, -min_gap, -tc))
+            if (first == 1).all():
+                # already touching (every rollout in contact at its first pose): the first poses
+                # are about equally deep, so the ranking below fell through to "slower first" and
+                # took v = 0 -- a robot pushed against a wall stayed there. Escape instead: the
+                # rollout that ends farthest clear.
+                order = np.lexsort((np.abs(w), -end_gap))
+            else:
+                tc = np.where(first >= 0, first, np.iinfo(np.int64).max)
+                order = np.lexsort((np.abs(w), v, -min_gap, -tc))
             chosen = int(order[0])
         if chosen >= 0:
             cv, cw = float(v[chosen]), float(w[chosen])

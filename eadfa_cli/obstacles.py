@@ -80,6 +80,7 @@ class MovingObstacle:
 def build_obstacles(configs, seed: int | None, jitter: bool, jitter_pos: float, jitter_speed: float):
     """MovingObstacle list from ``ObstacleConfig`` models, jittered by ``seed`` when asked."""
     rng = np.random.default_rng(seed) if jitter else None
+    draws: dict[str, tuple[np.ndarray, float]] = {}  # group -> (shift, speed factor)
     out = []
     for i, c in enumerate(configs):
         pts = np.array(c.points if c.kind != "linear" else [c.start], dtype=np.float64)
@@ -94,9 +95,19 @@ def build_obstacles(configs, seed: int | None, jitter: bool, jitter_pos: float, 
                 d = float(np.dot(np.array(c.stop_at) - pts[0], direction))
                 stop_time = min(stop_time, max(0.0, d / speed))
         if rng is not None:
-            shift = rng.uniform(-jitter_pos, jitter_pos, 2)
+            # one draw per obstacle, or per group: a group (e.g. the four squares shuttling in
+            # phase in the 30x30 S2 corridor) is one coordinated system, so it is shifted and
+            # sped up as a whole; independent speed draws desynchronised its members, and within
+            # a minute two of them closed the gap the scenario leaves between them
+            if c.group is not None and c.group in draws:
+                shift, factor = draws[c.group]
+            else:
+                shift = rng.uniform(-jitter_pos, jitter_pos, 2)
+                factor = 1.0 + rng.uniform(-jitter_speed, jitter_speed)
+                if c.group is not None:
+                    draws[c.group] = (shift, factor)
             pts = pts + shift
-            speed *= 1.0 + rng.uniform(-jitter_speed, jitter_speed)
+            speed *= factor
             if c.kind == "linear" and math.isfinite(stop_time):
                 # keep the stop *point* where it was meant to be, not the stop time
                 if c.stop_at is not None and speed > 0:

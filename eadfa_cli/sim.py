@@ -45,17 +45,42 @@ def _point_gaps(grid, radius, x, y, dyn_x, dyn_y, dyn_h):
     return s, d
 
 
-def _advance_goal(path, k, x, y, switch):
-    """SPEC §5.3: advance k while within switch radius of P_k or past it along P_{k-1}->P_k."""
+def _advance_goal(path, k, x, y, switch, visible=None):
+    """SPEC §5.3: advance k while within switch radius of P_k or past it along P_{k-1}->P_k.
+
+    With ``visible`` (ea-dfa+'s goal visibility), "past it" advances only when the next point can
+    be seen from the robot: after a detour round a moving obstacle the robot can be "past" a
+    corridor mouth along the incoming segment while the next point lies behind the corridor wall,
+    and heading for it straight drove ea-dfa+ into the dead-end room beside the 30x30 S2 corridor.
+    """
     last = len(path) - 1
     while k < last:
         pk, pprev = path[k], path[k - 1]
         near = math.hypot(x - pk[0], y - pk[1]) < switch
         passed = (x - pk[0]) * (pk[0] - pprev[0]) + (y - pk[1]) * (pk[1] - pprev[1]) > 0
+        if not near and passed and visible is not None and not visible(path[k + 1]):
+            break
         if not (near or passed):
             break
         k += 1
     return k
+
+
+def _grid_with_obstacles(grid: Grid, dyn, x: float, y: float, radius: float) -> Grid:
+    """A copy of ``grid`` with the cells under the moving squares blocked (ea-dfa+'s replan round
+    them); the robot's own cell and those it touches stay free so the replan can start."""
+    occ = grid.occ.copy()
+    res, (ox, oy) = grid.res, grid.origin
+    rows, cols = occ.shape
+    for cx, cy, h in zip(dyn[0], dyn[1], dyn[4]):
+        c0, c1 = int(math.floor((cx - h - ox) / res)), int(math.floor((cx + h - ox) / res))
+        r0, r1 = int(math.floor((cy - h - oy) / res)), int(math.floor((cy + h - oy) / res))
+        occ[max(0, r0):min(rows, r1 + 1), max(0, c0):min(cols, c1 + 1)] = 1
+    rc0, rc1 = int(math.floor((x - radius - ox) / res)), int(math.floor((x + radius - ox) / res))
+    rr0, rr1 = int(math.floor((y - radius - oy) / res)), int(math.floor((y + radius - oy) / res))
+    sub = grid.occ[max(0, rr0):min(rows, rr1 + 1), max(0, rc0):min(cols, rc1 + 1)]
+    occ[max(0, rr0):min(rows, rr1 + 1), max(0, rc0):min(cols, rc1 + 1)] = sub
+    return Grid(occ=occ, res=res, origin=grid.origin, source=grid.source, meta=grid.meta)
 
 
 def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) -> RunResult:
@@ -103,6 +128,31 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
     n_steps_max = int(math.ceil(sim.max_time / dt))
     step_time = 0.0
     dyn, dyn_t = None, None  # the obstacle state and the time it was computed for
+    visible = None
+    if lp_cfg.goal_visibility and lp_cfg.guidance == "path":
+        from .kernels.geometry import segment_clearance
+
+        # the sight line may graze but not cross a blocked cell: with a margin (0.2 m) a robot
+        # beside a wall end "lost" a goal it could see and replanned round the far side of the
+        # block (30x30 S1 jittered: straight into the slow crosser's lane)
+        sight = 1e-6
+
+        def visible(p):
+            return segment_clearance(grid.occ, grid.res, grid.origin[0], grid.origin[1], x, y,
+                                     float(p[0]), float(p[1]), sight, sight) >= sight
+    hidden_since = None  # active time from which the local goal has been out of sight
+
+    def replan_from(px, py):
+        """Global replan from the robot (ea-dfa+), round the moving squares where they stand now
+        when ``replan_around_obstacles`` (falling back to the static map if that finds no path)."""
+        if lp_cfg.replan_around_obstacles and dyn is not None and len(dyn[0]):
+            try:
+                g2 = _grid_with_obstacles(grid, dyn, px, py, robot.radius)
+                return plan(g2, (px, py), target, scn.global_planner, robot).final.points
+            except EadfaError:
+                pass
+        return plan(grid, (px, py), target, scn.global_planner, robot, field=field_).final.points
+    sight_replans = 0
     while step < n_steps_max:
         if math.hypot(target[0] - x, target[1] - y) < lp_cfg.goal_tolerance:
             outcome = "reached"
@@ -111,8 +161,28 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
             outcome = "wall_time"
             break
         if lp_cfg.guidance == "path":
-            k = _advance_goal(path, k, x, y, switch)
+            k = _advance_goal(path, k, x, y, switch, visible)
             goal = (float(path[k, 0]), float(path[k, 1]))
+            if visible is not None and lp_cfg.replan:
+                # goal visibility: a local goal out of sight for visibility_replan_after seconds
+                # (a detour round a moving obstacle took the robot behind a wall) -> replan from here
+                if visible(goal):
+                    hidden_since = None
+                elif hidden_since is None:
+                    hidden_since = t
+                elif t - hidden_since >= lp_cfg.visibility_replan_after:
+                    try:
+                        new = replan_from(x, y)
+                    except EadfaError:
+                        new = None
+                    hidden_since = None
+                    if new is not None:
+                        sight_replans += 1
+                        path = new.copy()
+                        global_paths.append(path.copy())
+                        k = _advance_goal(path, 1, x, y, switch, visible)
+                        goal = (float(path[k, 0]), float(path[k, 1]))
+                        events.append({"t": t, "kind": "replan", "reason": "goal_hidden", "x": x, "y": y})
         else:
             goal = target
         dyn = state_arrays(obstacles, t) if dyn_t != t else dyn  # computed after the last move
@@ -184,7 +254,7 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
             if lp_cfg.replan and replans < lp_cfg.max_replans:
                 replans += 1
                 try:
-                    new = plan(grid, (x, y), target, scn.global_planner, robot, field=field_).final.points
+                    new = replan_from(x, y)
                 except EadfaError:
                     outcome = stuck
                     break
@@ -217,7 +287,7 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
         "min_gap": float(min_gap) if math.isfinite(min_gap) else None,
         "heading_change_deg": float(np.degrees(np.abs(dth).sum())),
         "steps": step,
-        "replans": replans,
+        "replans": replans + sight_replans,
         "compute_s": compute_s,
         "step_ms": 1000.0 * step_time / step if step else 0.0,
         "global_length": float(result.final.stats.length),
