@@ -97,6 +97,29 @@ def timed_batches(fn, runs: int, target_s: float = 0.03) -> Timing:
     return Timing(times)
 
 
+def call_floor(kargs, nc: int, n: int, runs: int) -> dict:
+    """What a call costs before any rollout work, at the kernel's own arguments: numba's dispatch
+    of the 27 arguments (a kernel returning one float), and that plus allocating and returning
+    arrays shaped like ``dwa_rollouts``' 9 outputs (no trajectories)."""
+    from numba import njit
+
+    @njit(cache=False)
+    def dispatch_only(occ, res, ox, oy, x, y, theta, v_c, w_c, v_min, v_max, w_max, a_v, a_w, v_res, w_res,
+                      dt, predict_time, radius, cap, dyn_x, dyn_y, dyn_vx, dyn_vy, dyn_h, dyn_mode, want_traj):
+        return x
+
+    @njit(cache=False)
+    def nine_outputs(occ, res, ox, oy, x, y, theta, v_c, w_c, v_min, v_max, w_max, a_v, a_w, v_res, w_res,
+                     dt, predict_time, radius, cap, dyn_x, dyn_y, dyn_vx, dyn_vy, dyn_h, dyn_mode, want_traj):
+        return (np.empty(nc), np.empty(nc), np.empty((nc, 3)), np.empty(nc), np.empty(nc), np.empty(nc),
+                np.empty(nc), np.full(nc, -1, np.int64), np.empty((0, n + 1, 3)))
+
+    dispatch_only(*kargs)
+    nine_outputs(*kargs)
+    return {"dispatch_s": timed_batches(lambda: dispatch_only(*kargs), runs).median,
+            "dispatch_and_outputs_s": timed_batches(lambda: nine_outputs(*kargs), runs).median}
+
+
 def pmp_setup(occ, p, radius):
     """python-motion-planning's DWA on the same map, robot and window. Returns (evaluate, count) or
     raises with the reason."""
@@ -157,7 +180,7 @@ def run(quick: bool, out: dict) -> list[Table]:
     counts = (0, 10, 100)
     cols = [("window", "window", "s"), ("impl", "implementation", "s"), ("obstacles", "moving obst.", "s"),
             ("candidates", "rollouts", "d"), ("poses", "poses each", "d"), ("median_s", "median ms", "ms"),
-            ("range", "min–max ms", "range_ms"), ("rps", "rollouts/s", "rate"), ("vs_numpy", "eadfa speed-up vs numpy", "x"),
+            ("median_us", "median µs", "f1"), ("range", "min–max ms", "range_ms"), ("rps", "rollouts/s", "rate"), ("vs_numpy", "eadfa speed-up vs numpy", "x"),
             ("vs_pmp", "eadfa speed-up vs pmp", "x")]
     table = Table("DWA control step: one evaluation of the whole window (speed-up = rollouts/s of eadfa / "
                   "rollouts/s of the reference, same run)", cols)
@@ -170,7 +193,7 @@ def run(quick: bool, out: dict) -> list[Table]:
             tm = timed_batches(ev, runs)
             pmp_rps = n_roll / tm.median
             table.rows.append({"window": label, "impl": "python-motion-planning DWA", "obstacles": "static only",
-                               "candidates": n_roll, "poses": n_pose, "median_s": tm.median, "range": (tm.lo, tm.hi),
+                               "candidates": n_roll, "poses": n_pose, "median_s": tm.median, "median_us": 1e6 * tm.median, "range": (tm.lo, tm.hi),
                                "rps": pmp_rps, "timing": tm.as_dict(), "best_vel": list(map(float, best))})
         except Exception as exc:  # noqa: BLE001 - report and skip the peer
             pmp_reason = f"{type(exc).__name__}: {exc}"
@@ -195,12 +218,14 @@ def run(quick: bool, out: dict) -> list[Table]:
             tn = timed_batches(lambda a=nargs: dwa_rollouts_numpy(*a), runs)
             rk, rn = nc / tk.median, nc / tn.median
             table.rows.append({"window": label, "impl": "numpy (ours, vectorised)", "obstacles": str(k),
-                               "candidates": nc, "poses": n, "median_s": tn.median, "range": (tn.lo, tn.hi),
+                               "candidates": nc, "poses": n, "median_s": tn.median, "median_us": 1e6 * tn.median, "range": (tn.lo, tn.hi),
                                "rps": rn, "timing": tn.as_dict()})
             table.rows.append({"window": label, "impl": "eadfa dwa_rollouts", "obstacles": str(k), "candidates": nc,
-                               "poses": n, "median_s": tk.median, "range": (tk.lo, tk.hi), "rps": rk,
+                               "poses": n, "median_s": tk.median, "median_us": 1e6 * tk.median, "range": (tk.lo, tk.hi), "rps": rk,
                                "vs_numpy": rk / rn, "vs_pmp": rk / pmp_rps if pmp_rps else None,
                                "timing": tk.as_dict()})
+    floor = call_floor(kargs, nc, n, runs)  # the last setting's arguments (20x20 window, 100 squares)
+    out["call_floor"] = floor
     out["numpy_vs_kernel_checks"] = checks
     out["python_motion_planning_skipped"] = pmp_reason
     table.notes += [
@@ -213,6 +238,8 @@ def run(quick: bool, out: dict) -> list[Table]:
         "Moving obstacles: 0.8 m squares at 0.2–0.4 m/s, 1.5–8 m from the robot (all within reach), predictive "
         "(centre + velocity·t per pose, dyn_mode 2).",
         f"Per-call times: {runs} timed batches (each ≥ 30 ms of back-to-back calls) after a warm-up batch.",
+        f"Call floor (no rollout work, same 27 arguments): numba's dispatch {floor['dispatch_s'] * 1e6:.2f} µs; "
+        f"with the kernel's 9 output arrays allocated and returned {floor['dispatch_and_outputs_s'] * 1e6:.2f} µs.",
         "numpy reference checked against the kernel in every setting: all gaps and end poses agree to "
         f"{max(c['max_abs_diff'] for c in checks):.1e} m, first-contact indices identical.",
         "python-motion-planning: DWA._evaluate_trajectories (its DiffDriveRobot model, ESDF clearance, scoring "

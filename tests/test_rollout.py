@@ -123,6 +123,130 @@ def test_static_clearance_scan_matches_brute_force():
         assert ro.static_clearance(occ, res, 0.0, 0.0, px, py, cap) == pytest.approx(want, abs=1e-12)
 
 
+def scalar_loop(occ, res, ox, oy, state, limits, dt, predict_time, radius, cap, obstacles=(), mode=0):
+    """The kernel's outputs from the plain per-candidate, per-pose loop over its per-pose helpers
+    (the kernel before it was vectorised): the vectorised kernel must match it to the last bit."""
+    from eadfa_cli.kernels.geometry import border_dist
+
+    obs = np.asarray(obstacles, float).reshape(-1, 5)
+    dx, dy, dvx, dvy, dh = (np.ascontiguousarray(obs[:, k]) for k in range(5))
+    x, y, theta, v_c, w_c = state
+    vs = ro.window_samples(v_c, limits["v_min"], limits["v_max"], limits["a_v"], dt, limits["v_res"])
+    ws = ro.window_samples(w_c, -limits["w_max"], limits["w_max"], limits["a_w"], dt, limits["w_res"])
+    n = ro.n_poses(predict_time, dt)
+    rows, cols = occ.shape
+    d0 = ro.static_clearance(occ, res, ox, oy, x, y, cap)
+    v_abs = float(np.max(np.abs(vs)))
+    near, m, reach = ro.local_squares(occ, res, ox, oy, x, y, v_abs, n, dt, cap)
+    dyn = ro.nearby_dynamic(x, y, reach, n * dt, dx, dy, dvx, dvy, dh, mode)
+    use_dyn = mode != 0 and dyn.shape[0] > 0
+    out = {k: [] for k in FIELDS}
+    for v in vs:
+        for w in ws:
+            px, py, th = x, y, theta
+            traj = [(px, py, th)]
+            s_min = d_min = ds = dd = cap
+            first = -1
+            for j in range(1, n + 1):
+                px += v * dt * math.cos(th)
+                py += v * dt * math.sin(th)
+                th += w * dt
+                traj.append((px, py, th))
+                q = cap if j == n else s_min
+                if m >= 0:
+                    q = min(q, border_dist(px, py, ox, oy, cols * res, rows * res))
+                    ds = ro.squares_clearance(near, px, py, q)
+                else:
+                    q = min(q, d0 + math.hypot(px - x, py - y) + 1e-9)
+                    ds = ro.static_clearance(occ, res, ox, oy, px, py, q)
+                s_min = min(s_min, ds)
+                if use_dyn:
+                    dd = ro.dynamic_clearance(px, py, j * dt if mode == 2 else 0.0, dyn, cap)
+                    d_min = min(d_min, dd)
+                if first < 0 and min(ds, dd) <= radius:
+                    first = j
+            for k, val in zip(FIELDS, (v, w, (px, py, th), min(ds, dd, cap) - radius, min(s_min, d_min) - radius,
+                                       s_min - radius, d_min - radius, first, traj)):
+                out[k].append(val)
+    return {k: np.array(val, np.int64 if k == "first_contact" else float) for k, val in out.items()}
+
+
+def assert_bitwise(got, want):
+    for k in FIELDS:
+        assert got[k].shape == want[k].shape, k
+        np.testing.assert_array_equal(got[k].view(np.uint8) if got[k].size else got[k],
+                                      want[k].view(np.uint8) if want[k].size else want[k], err_msg=k)
+
+
+@pytest.mark.parametrize("seed", range(24))
+def test_kernel_is_bit_identical_to_the_per_pose_loop(seed):
+    # the vectorised loop, the pruned square lists and the square-root-free minima change no bit
+    case = random_case(3000 + seed)
+    rng = np.random.default_rng(seed)
+    if seed % 4 == 1:  # far from the origin: rounding margins at large coordinates
+        off = float(rng.choice([1e4, -2e5]))
+        case.update(ox=case["ox"] + off, oy=case["oy"] + off)
+        case["state"] = (case["state"][0] + off, case["state"][1] + off, *case["state"][2:])
+        case["obstacles"] = [(o[0] + off, o[1] + off, *o[2:]) for o in case["obstacles"]]
+    elif seed % 4 == 2:  # many moving squares, some of them repeated
+        sx, sy = case["state"][:2]
+        case["obstacles"] = [(sx + float(rng.uniform(-3, 3)), sy + float(rng.uniform(-3, 3)),
+                              float(rng.uniform(-0.8, 0.8)), float(rng.uniform(-0.8, 0.8)), 0.3)
+                             for _ in range(30)] * 2
+        case["mode"] = 1 + seed % 2
+    elif seed % 4 == 3:  # a fine, dense map: the cell scan instead of the list
+        case.update(res=0.1, occ=random_occ(rng, 30, 30, 0.35), ox=0.0, oy=0.0, cap=case["radius"] + 0.3,
+                    dt=0.1, predict_time=2.0)
+        case["limits"].update(v_max=0.8, v_res=0.05, w_res=10 * DEG)
+        case["state"] = (1.4 + float(rng.uniform(0, 0.2)), 1.5, *case["state"][2:])
+        assert scan_path_used(case)
+    assert_bitwise(run(**case), scalar_loop(**case))
+
+
+def test_sqrt_le_bound_is_the_exact_threshold():
+    rng = np.random.default_rng(3)
+    rs = np.concatenate([rng.uniform(0, 3, 2000), 10.0 ** rng.uniform(-300, 150, 500), [0.0, 0.4, 1.0, 5e-324]])
+    for r in rs:
+        z = ro.sqrt_le_bound(float(r))
+        assert math.sqrt(z) <= r < math.sqrt(np.nextafter(z, math.inf))
+    assert ro.sqrt_le_bound(-0.1) < 0.0
+
+
+def test_prune_keeps_every_square_that_can_be_nearest():
+    rng = np.random.default_rng(11)
+    for _ in range(300):
+        m = int(rng.integers(0, 40))
+        x0, y0 = rng.uniform(-5, 5, m), rng.uniform(-5, 5, m)
+        sq = np.stack([x0, y0, x0 + rng.uniform(0, 2, m), y0 + rng.uniform(0, 2, m)], axis=1)
+        xlo, ylo = rng.uniform(-3, 3, 2)
+        xhi, yhi = xlo + rng.uniform(0, 2), ylo + rng.uniform(0, 2)
+        cap = float(rng.uniform(0.2, 6.0))
+        keep = np.empty(m, np.int64)
+        k = ro._prune(sq, m, xlo, xhi, ylo, yhi, cap, keep)
+        px, py = rng.uniform(xlo, xhi, 50), rng.uniform(ylo, yhi, 50)
+        px[:4], py[:4] = [xlo, xhi, xlo, xhi], [ylo, ylo, yhi, yhi]  # the corners too
+        for a, b in zip(px, py):
+            q = min(cap, 2.0 * cap * rng.random())
+            assert ro.squares_clearance(sq[keep[:k]], a, b, q) == ro.squares_clearance(sq, a, b, q)
+
+
+def test_pose_box_holds_every_pose():
+    for seed in range(20):
+        case = random_case(5000 + seed)
+        out = run(**case)
+        lim = case["limits"]
+        vs = ro.window_samples(case["state"][3], lim["v_min"], lim["v_max"], lim["a_v"], case["dt"], lim["v_res"])
+        nw = out["v"].size // vs.size
+        steps = vs * case["dt"]
+        i_lo, i_hi = int(np.argmin(steps)) * nw, int(np.argmax(steps)) * nw
+        for j in range(1, out["traj"].shape[1]):
+            px, py = np.ascontiguousarray(out["traj"][:, j, 0]), np.ascontiguousarray(out["traj"][:, j, 1])
+            xlo, xhi, ylo, yhi = ro._pose_box(px, py, nw, i_lo, i_hi, 0.0, 0.0)
+            slack = 1e-12 * (1 + abs(px).max() + abs(py).max())  # far below the kernel's margins
+            assert px.min() >= xlo - slack and px.max() <= xhi + slack
+            assert py.min() >= ylo - slack and py.max() <= yhi + slack
+
+
 # --- the window -------------------------------------------------------------------------------
 
 

@@ -209,6 +209,104 @@ def dynamic_clearance(px, py, t, dyn, cap):
 
 
 @njit
+def _rounding_slack(j, x, step_abs):
+    """A bound on the rounding error of a coordinate after the j updates ``x += step*c``
+    (|c| <= 1, |step| <= step_abs): each update adds at most 2^-53 * (|x_k| + |step|), and
+    |x_k| <= |x| + j*step_abs + 1; 1e-15 is nine times 2^-53."""
+    return 1e-15 * j * (abs(x) + (j + 2) * step_abs + 1.0)
+
+
+@njit
+def _pose_box(px, py, nw, i_lo, i_hi, slack_x, slack_y):
+    """A box (xlo, xhi, ylo, yhi) holding pose j of every candidate, from 2*nw of them.
+
+    Candidates with the same w share their headings, so the exact position of candidate (v, w) is
+    linear in its step v*dt, and the computed one is within the rounding slack of it: the rows of
+    the smallest (start index ``i_lo``) and largest (``i_hi``) step, widened by twice the slack
+    (passed in), hold every row.
+    """
+    xlo = px[i_lo]
+    xhi = xlo
+    ylo = py[i_lo]
+    yhi = ylo
+    for iw in range(nw):
+        for i in (i_lo + iw, i_hi + iw):
+            xlo = min(xlo, px[i])
+            xhi = max(xhi, px[i])
+            ylo = min(ylo, py[i])
+            yhi = max(yhi, py[i])
+    return xlo - slack_x, xhi + slack_x, ylo - slack_y, yhi + slack_y
+
+
+@njit
+def _prune(sq, m, xlo, xhi, ylo, yhi, cap, out):
+    """The boxes among sq[:m] (rows x0, y0, x1, y1) that can be the nearest one, at a distance
+    below ``cap``, to some point of the box [xlo, xhi] x [ylo, yhi]: their indices in
+    ``out[:count]``; returns count.
+
+    Every point of the box lies within ``r`` (half its diagonal) of its centre c, so its nearest
+    square is closer than ``u = min(cap, dist(c, the square nearest to c) + r)``; a square farther
+    than ``u`` from the whole box is never the minimum (nor below ``cap``). The margin ``tol``, far
+    above any rounding error (a computed squared distance is within 4 * 2^-53 of the exact one,
+    relatively), keeps every square whose computed distance could tie or win, so the minimum over
+    the kept squares is bit-identical to the minimum over all of them.
+    """
+    cx = 0.5 * (xlo + xhi)
+    cy = 0.5 * (ylo + yhi)
+    r = 0.5 * math.hypot(xhi - xlo, yhi - ylo)
+    best2 = math.inf
+    for k in range(m):
+        dx = max(sq[k, 0] - cx, 0.0, cx - sq[k, 2])
+        dy = max(sq[k, 1] - cy, 0.0, cy - sq[k, 3])
+        d2 = dx * dx + dy * dy
+        if d2 < best2:
+            best2 = d2
+    tol = 1e-6 + 1e-9 * (abs(cx) + abs(cy) + r)
+    u = min(cap, math.sqrt(best2) + r) + tol
+    u2 = u * u
+    count = 0
+    for k in range(m):
+        dx = max(sq[k, 0] - xhi, 0.0, xlo - sq[k, 2])
+        dy = max(sq[k, 1] - yhi, 0.0, ylo - sq[k, 3])
+        if dx * dx + dy * dy <= u2:
+            out[count] = k
+            count += 1
+    return count
+
+
+@njit
+def _min_box_d2(px, py, x0, y0, x1, y1, b2):
+    """``b2[i] = min(b2[i], squared distance from (px[i], py[i]) to the box)`` for every i.
+
+    Element-wise (no reduction across i), so the loop vectorises without reordering any float
+    operation; the squared distance is computed as in ``squares_clearance``, and a minimum does
+    not depend on the order it is taken in.
+    """
+    for i in range(px.shape[0]):
+        dx = max(x0 - px[i], 0.0, px[i] - x1)
+        dy = max(y0 - py[i], 0.0, py[i] - y1)
+        d2 = dx * dx + dy * dy
+        b2[i] = d2 if d2 < b2[i] else b2[i]
+
+
+@njit
+def sqrt_le_bound(r):
+    """The largest float z >= 0 with ``sqrt(z) <= r``, so that ``sqrt(z) <= r`` exactly when
+    ``z <= sqrt_le_bound(r)`` for every float z >= 0 (sqrt is correctly rounded, hence monotone).
+    -1 when no z qualifies (r < 0); NaN for NaN (no comparison is true)."""
+    if not r >= 0.0:
+        return -1.0 if r < 0.0 else r
+    if r == math.inf:
+        return r
+    z = r * r
+    while z > 0.0 and math.sqrt(z) > r:
+        z = np.nextafter(z, 0.0)
+    while math.sqrt(np.nextafter(z, math.inf)) <= r:
+        z = np.nextafter(z, math.inf)
+    return z
+
+
+@njit
 def dwa_rollouts(occ, res, ox, oy,
                  x, y, theta, v_c, w_c,
                  v_min, v_max, w_max, a_v, a_w, v_res, w_res, dt, predict_time,
@@ -235,13 +333,27 @@ def dwa_rollouts(occ, res, ox, oy,
     (nc,) int64`` the first pose j in 1..n with gap <= 0, else -1; ``traj (nc or 0, n+1, 3)``
     poses 0..n, so ``traj[i, first_contact[i]]`` is the contact pose.
 
-    Speed (no result depends on it): the blocked squares any pose can see below ``cap`` are
-    gathered once per call (``local_squares``) and each pose loops over that short list; where
-    there are too many (fine, dense maps) each pose runs the capped cell scan
-    ``static_clearance`` instead. Before the end pose a query is capped at the rollout's running
-    minimum (only a smaller value can change an output), and the scan also at the 1-Lipschitz
-    bound ``d0 + |p_j - p_0|`` from the clearance ``d0`` of the current pose. Dynamic squares
-    that cannot come within ``cap`` of any pose are dropped once per call.
+    Speed (no result depends on it, to the last bit; ``tests/test_rollout.py`` holds it to the
+    plain per-pose loop over ``squares_clearance`` / ``static_clearance`` /
+    ``dynamic_clearance``):
+
+    - Pose j of every candidate is computed before pose j+1 of any, and each step is a loop over
+      the candidates with no float reduction across them, so it compiles to SIMD code without
+      reordering a float operation (``fastmath`` stays off). Candidates with the same w share
+      their headings, so cos/sin are taken once per (w, pose).
+    - Static squares: those any pose can see below ``cap`` are gathered once per call
+      (``local_squares``) and cut to those that can be nearest to a pose at all (``_prune`` on
+      the square the whole call's poses lie in); at each pose j, ``_prune`` on a box around pose
+      j of every candidate keeps the few that can be nearest there (1-3 on the paper maps). Where
+      the list would be too long (fine, dense maps) each pose runs the capped cell scan
+      ``static_clearance`` instead, capped before the end pose at the rollout's running minimum
+      (only a smaller value can change an output) and at the 1-Lipschitz bound
+      ``d0 + |p_j - p_0|`` from the clearance ``d0`` of the current pose.
+    - Dynamic squares that cannot come within ``cap`` of any pose are dropped once per call;
+      at each pose the same ``_prune`` keeps those that can be nearest.
+    - No square root per pose: the minima over the poses are kept on squared distances (min
+      commutes with the monotone sqrt) and the contact test compares with
+      ``sqrt_le_bound(radius)``; the square roots are taken once per candidate at the end.
     """
     vs = window_samples(v_c, v_min, v_max, a_v, dt, v_res)
     ws = window_samples(w_c, -w_max, w_max, a_w, dt, w_res)
@@ -262,68 +374,150 @@ def dwa_rollouts(occ, res, ox, oy,
     rows, cols = occ.shape
     wx = cols * res
     wy = rows * res
-    # d0 == cap means "cap or more"; the bound d0 + |p - p0| is then >= cap and never binds
-    d0 = static_clearance(occ, res, ox, oy, x, y, cap)
     v_abs = 0.0
     for iv in range(nv):
         v_abs = max(v_abs, abs(vs[iv]))
     near, m, reach = local_squares(occ, res, ox, oy, x, y, v_abs, n, dt, cap)
     use_list = m >= 0
+    # d0 == cap means "cap or more"; the bound d0 + |p - p0| is then >= cap and never binds
+    d0 = cap if use_list else static_clearance(occ, res, ox, oy, x, y, cap)
     dyn = nearby_dynamic(x, y, reach, n * dt, dyn_x, dyn_y, dyn_vx, dyn_vy, dyn_h, dyn_mode)
     use_dyn = dyn_mode != 0 and dyn.shape[0] > 0
+    k_dyn = dyn.shape[0] if use_dyn else 0
+
+    # headings per w, steps per v; the rows of the smallest and largest step bound every pose
+    th_w = np.full(nw, theta)
+    cos_w = np.empty(nw)
+    sin_w = np.empty(nw)
+    step_v = np.empty(nv)
     for iv in range(nv):
-        v = vs[iv]
-        step = v * dt
+        step_v[iv] = vs[iv] * dt
+    iv_lo = 0
+    iv_hi = 0
+    for iv in range(nv):
+        if step_v[iv] < step_v[iv_lo]:
+            iv_lo = iv
+        if step_v[iv] > step_v[iv_hi]:
+            iv_hi = iv
+    s_abs = max(abs(step_v[iv_lo]), abs(step_v[iv_hi]))
+    if use_list and m > 0:
+        # every pose lies within v_abs*dt*n of (x, y) (as in local_squares), plus rounding
+        half = v_abs * dt * n * (1.0 + 1e-9) + 1e-9 + 2.0 * _rounding_slack(n, abs(x) + abs(y), s_abs)
+        keep = np.empty(m, np.int64)
+        m = _prune(near, m, x - half, x + half, y - half, y + half, cap, keep)
+        for c in range(m):  # compact in place (keep is ascending)
+            for e in range(4):
+                near[c, e] = near[keep[c], e]
+
+    # Per candidate at pose j: static clearance ds_j = sqrt(b2) if b2 < q*q ("found") else q,
+    # with q = min(cap, border) and b2 the least squared distance to a square (this is
+    # squares_clearance(near, p, q)); dynamic dd_j = sqrt(b2d) if b2d < cap^2 else cap
+    # (dynamic_clearance). Over the poses: min_j ds_j = min(min_q, sqrt(min_b2)), min_q over
+    # the poses not found and min_b2 over those found; min_j dd_j from min_b2d likewise; and
+    # ds_j <= radius is b2 <= zr (found) or q <= radius (not found).
+    px = np.full(nc, x)
+    py = np.full(nc, y)
+    q = np.empty(nc)
+    b2 = np.empty(nc)
+    cap2 = cap * cap
+    b2d = np.full(nc, cap2)
+    min_q = np.full(nc, cap)
+    min_b2 = np.full(nc, math.inf)
+    min_b2d = np.full(nc, cap2)
+    zr = sqrt_le_bound(radius)
+    cap_hit = cap <= radius
+    cand = np.empty(max(m, 0), np.int64)
+    box = np.empty((k_dyn, 4))  # the dynamic squares at the pose's time: x0, y0, x1, y1
+    cand_dyn = np.empty(k_dyn, np.int64)
+    if want_traj:
+        for i in range(nc):
+            traj[i, 0, 0] = x
+            traj[i, 0, 1] = y
+            traj[i, 0, 2] = theta
+    for j in range(1, n + 1):
         for iw in range(nw):
-            w = ws[iw]
+            cos_w[iw] = math.cos(th_w[iw])
+            sin_w[iw] = math.sin(th_w[iw])
+            th_w[iw] += ws[iw] * dt
+        for iv in range(nv):
+            step = step_v[iv]
+            i0 = iv * nw
+            for iw in range(nw):
+                px[i0 + iw] += step * cos_w[iw]
+                py[i0 + iw] += step * sin_w[iw]
+        if want_traj:
+            for iv in range(nv):
+                for iw in range(nw):
+                    i = iv * nw + iw
+                    traj[i, j, 0] = px[i]
+                    traj[i, j, 1] = py[i]
+                    traj[i, j, 2] = th_w[iw]
+        if use_list or use_dyn:
+            xlo, xhi, ylo, yhi = _pose_box(px, py, nw, iv_lo * nw, iv_hi * nw,
+                                           2.0 * _rounding_slack(j, x, s_abs),
+                                           2.0 * _rounding_slack(j, y, s_abs))
+        if use_list:
+            for i in range(nc):
+                qi = min(cap, border_dist(px[i], py[i], ox, oy, wx, wy))
+                q[i] = qi
+                b2[i] = qi * qi
+            nk = _prune(near, m, xlo, xhi, ylo, yhi, cap, cand)
+            for kk in range(nk):
+                k = cand[kk]
+                _min_box_d2(px, py, near[k, 0], near[k, 1], near[k, 2], near[k, 3], b2)
+        else:
+            for i in range(nc):
+                qi = cap if j == n else min(min_q[i], math.sqrt(min_b2[i]))  # the running minimum
+                ub = d0 + math.hypot(px[i] - x, py[i] - y) + tol
+                if ub < qi:
+                    qi = ub
+                q[i] = static_clearance(occ, res, ox, oy, px[i], py[i], qi)  # = min(d_j, qi)
+                b2[i] = math.inf  # "not found": ds_j = q
+        if use_dyn:
+            t = j * dt if dyn_mode == 2 else 0.0
+            for k in range(k_dyn):
+                cx = dyn[k, 0] + dyn[k, 2] * t
+                cy = dyn[k, 1] + dyn[k, 3] * t
+                h = dyn[k, 4]
+                box[k, 0] = cx - h
+                box[k, 1] = cy - h
+                box[k, 2] = cx + h
+                box[k, 3] = cy + h
+            for i in range(nc):
+                b2d[i] = cap2
+            nk = _prune(box, k_dyn, xlo, xhi, ylo, yhi, cap, cand_dyn)
+            for kk in range(nk):
+                k = cand_dyn[kk]
+                _min_box_d2(px, py, box[k, 0], box[k, 1], box[k, 2], box[k, 3], b2d)
+        for i in range(nc):
+            qi = q[i]
+            z = b2[i]
+            zd = b2d[i]
+            found = z < qi * qi
+            zf = z if found else math.inf
+            qf = math.inf if found else qi
+            min_b2[i] = zf if zf < min_b2[i] else min_b2[i]
+            min_q[i] = qf if qf < min_q[i] else min_q[i]
+            min_b2d[i] = zd if zd < min_b2d[i] else min_b2d[i]
+            # ds_j <= radius, dd_j <= radius; no and/or (branch-free, so the loop vectorises)
+            hit_s = (z <= zr) if found else (qi <= radius)
+            hit_d = (zd <= zr) if zd < cap2 else cap_hit
+            fc = first_contact[i]
+            first_contact[i] = j if (fc < 0) & (hit_s | hit_d) else fc
+    for iv in range(nv):
+        for iw in range(nw):
             i = iv * nw + iw
-            px = x
-            py = y
-            th = theta
-            if want_traj:
-                traj[i, 0, 0] = px
-                traj[i, 0, 1] = py
-                traj[i, 0, 2] = th
-            s_min = cap
-            d_min = cap
-            ds = cap
-            dd = cap
-            first = -1
-            for j in range(1, n + 1):
-                px += step * math.cos(th)
-                py += step * math.sin(th)
-                th += w * dt
-                if want_traj:
-                    traj[i, j, 0] = px
-                    traj[i, j, 1] = py
-                    traj[i, j, 2] = th
-                q = cap if j == n else s_min
-                if use_list:
-                    q = min(q, border_dist(px, py, ox, oy, wx, wy))
-                    ds = squares_clearance(near, px, py, q)  # = min(d_j, q)
-                else:
-                    ub = d0 + math.hypot(px - x, py - y) + tol
-                    if ub < q:
-                        q = ub
-                    ds = static_clearance(occ, res, ox, oy, px, py, q)  # = min(d_j, q)
-                if ds < s_min:
-                    s_min = ds
-                if use_dyn:
-                    t = j * dt if dyn_mode == 2 else 0.0
-                    dd = dynamic_clearance(px, py, t, dyn, cap)
-                    if dd < d_min:
-                        d_min = dd
-                # ds is exact whenever it is <= the running minimum, so this is exact too
-                if first < 0 and min(ds, dd) <= radius:
-                    first = j
-            out_v[i] = v
-            out_w[i] = w
-            end[i, 0] = px
-            end[i, 1] = py
-            end[i, 2] = th
+            out_v[i] = vs[iv]
+            out_w[i] = ws[iw]
+            end[i, 0] = px[i]
+            end[i, 1] = py[i]
+            end[i, 2] = th_w[iw]
+            ds = math.sqrt(b2[i]) if b2[i] < q[i] * q[i] else q[i]
+            dd = math.sqrt(b2d[i]) if b2d[i] < cap2 else cap
+            s_min = min(min_q[i], math.sqrt(min_b2[i]))
+            d_min = math.sqrt(min_b2d[i]) if min_b2d[i] < cap2 else cap
             end_gap[i] = min(ds, dd, cap) - radius
             static_gap[i] = s_min - radius
             dynamic_gap[i] = d_min - radius
             min_gap[i] = min(s_min, d_min) - radius
-            first_contact[i] = first
     return out_v, out_w, end, end_gap, min_gap, static_gap, dynamic_gap, first_contact, traj
