@@ -9,7 +9,8 @@ calibrated on `paper-corridor` (30 jittered runs per value, `configs/sweeps/tabl
   candidate's speed; k changes only the clearance kept (min gap 0.28 m at k = 0 -> 0.58 at 30).
 - With the per-candidate reading (`rho_mode = "per-candidate"`) the speed falls with k:
   0.3997 (k 0), 0.4023 (0.75), 0.4015 (1), 0.3967 (1.5), 0.3821 (2), 0.3779 (2.25), 0.3742 (2.5),
-  0.3655 (3, 29/30 reached), 0.261 (10, 4/30), 0.222 (30, 0/30 -- the robot parks before gaps).
+  0.3655 (3, 29/30 reached), 0.261 (10, 4/30), 0.222 (30, 0/30: it strays into the Target
+  room's corners).
   1.5 / 2.0 / 3.0 are the three rising gains in SPEC's useful range [0.5, 3] that give the
   paper's order fixed > 1 > 2 > 3 with strategy 2 still reaching in every run.
 """
