@@ -42,7 +42,7 @@ def _count_runs(out: str) -> int:
 
 
 def run(quick: bool, out: dict) -> list[Table]:
-    runs = 2 if quick else 4
+    runs = 3 if quick else 10  # per cell; table5-strategies has 8 cells (4 strategies x 2 rho readings)
     repeats = 2 if quick else 3
     times: dict[int, list[float]] = {1: [], 2: []}
     n_runs = {}

@@ -23,6 +23,7 @@ from eadfa_cli.plugin_api import OptimiseContext
 from eadfa_cli.types import Grid
 
 DEFAULT = load_scenario()[0]
+PLANNERS = {p: load_scenario(None, [f'planner="{p}"'])[0] for p in ("ea-dfa", "ea-dfa+", "dwa")}
 
 
 @st.composite
@@ -95,20 +96,33 @@ def robot_states(draw):
     return v, w
 
 
-@given(grids(max_side=12), robot_states(), st.floats(-math.pi, math.pi))
-def test_dwa_window_and_chosen_command_respect_the_limits(case, vw, theta):
+@st.composite
+def squares(draw, grid):
+    """0-3 moving squares somewhere on the map, with velocities up to 0.5 m/s per axis."""
+    k = draw(st.integers(0, 3))
+    h, w = grid.height_m, grid.width_m
+    xs = [draw(st.floats(0.0, w)) for _ in range(k)]
+    ys = [draw(st.floats(0.0, h)) for _ in range(k)]
+    vx = [draw(st.floats(-0.5, 0.5)) for _ in range(k)]
+    vy = [draw(st.floats(-0.5, 0.5)) for _ in range(k)]
+    return tuple(np.array(a, dtype=np.float64) for a in (xs, ys, vx, vy, [0.4] * k))
+
+
+@given(grids(max_side=12), robot_states(), st.floats(-math.pi, math.pi), st.sampled_from(sorted(PLANNERS)),
+       st.data())
+def test_dwa_window_and_chosen_command_respect_the_limits(case, vw, theta, name, data):
     from eadfa_cli.local_planner import LocalPlanner
 
     occ, s, g = case
     grid = Grid(occ=occ, res=1.0)
-    scn = DEFAULT
+    scn = PLANNERS[name]
     rb, lp = scn.robot, scn.local_planner
     planner = LocalPlanner(lp, rb, grid)
     x, y = grid.cell_centre(s[1], s[0])
     v, w = vw
-    empty = tuple(np.zeros(0) for _ in range(5))
+    dyn = data.draw(squares(grid))
     dec, ex, _ = planner.evaluate((x, y, theta, v, w), grid.cell_centre(g[1], g[0]), grid.cell_centre(g[1], g[0]),
-                                  empty, (x, y), explain=True)
+                                  dyn, (x, y), explain=True)
     dv, dw = rb.a_v * lp.dt + 1e-9, math.radians(rb.a_w_deg) * lp.dt + 1e-9
     assert np.all(ex.v >= rb.v_min - 1e-12) and np.all(ex.v <= rb.v_max + 1e-12)
     assert np.all(np.abs(ex.v - v) <= dv) and np.all(np.abs(ex.w - w) <= dw)
@@ -119,15 +133,15 @@ def test_dwa_window_and_chosen_command_respect_the_limits(case, vw, theta):
         assert ex.score[dec.index] >= ex.score[ex.admissible].max() - 1e-12
 
 
-@given(grids(max_side=10), st.integers(0, 2**31 - 1))
-def test_simulation_is_deterministic_for_a_seed(case, seed):
+@given(grids(max_side=10), st.integers(0, 2**31 - 1), st.sampled_from(sorted(PLANNERS)))
+def test_simulation_is_deterministic_for_a_seed(case, seed, name):
     from eadfa_cli.config import Scenario
     from eadfa_cli.sim import simulate
 
     occ, s, g = case
     grid = Grid(occ=occ, res=1.0)
     start, goal = grid.cell_centre(s[1], s[0]), grid.cell_centre(g[1], g[0])
-    data = DEFAULT.model_dump()
+    data = PLANNERS[name].model_dump()
     data.update(start=start, goal=goal)
     data["sim"].update(max_time=15.0, jitter=True)
     data["obstacles"] = [{"kind": "pingpong", "points": [list(start), list(goal)], "speed": 0.3}]

@@ -19,9 +19,9 @@ def run(name=SCEN, *sets, seed=None):
     return scn, grid, simulate(scn, grid, seed=seed)
 
 
-@pytest.mark.parametrize("planner", ["ea-dfa", "dwa"])
-def test_velocity_and_acceleration_limits_hold_over_a_whole_run(planner):
-    scn, _, r = run(SCEN, f'planner="{planner}"')
+@pytest.mark.parametrize("planner,name", [("ea-dfa", SCEN), ("dwa", SCEN), ("ea-dfa+", "paper-30x30-s2")])
+def test_velocity_and_acceleration_limits_hold_over_a_whole_run(planner, name):
+    scn, _, r = run(name, f'planner="{planner}"')
     v, w = r.steps["v"], r.steps["w"]
     rb, dt = scn.robot, scn.local_planner.dt
     assert len(v) > 50
