@@ -131,6 +131,12 @@ class CellSum:
     def runs_with_contact(self) -> int:
         return sum(1 for c in self.contacts() if c > 0)
 
+    @property
+    def closest(self) -> float | None:
+        """The smallest gap (m) any run of the cell came to an obstacle."""
+        gaps = [float(r["min_gap"]) for r in self.ok if r.get("min_gap") is not None]
+        return min(gaps) if gaps else None
+
     def kind_total(self, kind: str) -> int:
         return sum(int((r.get("collisions") or {}).get(kind) or 0) for r in self.ok)
 
@@ -562,7 +568,7 @@ def _table5(sums: list[CellSum], sw: SweepConfig, out_dir: Path) -> tuple[list[s
                          "length m (reached)", "travel time s (reached)", "paper: avg speed", "paper: collisions",
                          "paper: note"], body)
         lines.append("")
-        verdicts += _t5_claims(grp, label)
+        verdicts += _t5_claims(grp, label, str(sw.base.get(FORM, "guarded")))
     plots = []
     if t5:
         plots = _plots_vs(out_dir, t5, WEIGHT, ("avg_speed", "contacts", "clean_success"), "strategy",
@@ -571,7 +577,7 @@ def _table5(sums: list[CellSum], sw: SweepConfig, out_dir: Path) -> tuple[list[s
     return lines, verdicts, plots
 
 
-def _t5_claims(grp: list[CellSum], label: str) -> list[Verdict]:
+def _t5_claims(grp: list[CellSum], label: str, form: str = "guarded") -> list[Verdict]:
     out = []
     c = {w: _find(grp, WEIGHT, w) for w in STRATEGIES}
     miss = [w for w in STRATEGIES if c[w] is None]
@@ -600,6 +606,19 @@ def _t5_claims(grp: list[CellSum], label: str) -> list[Verdict]:
         out.append(Verdict(claim, label, None, _missing("adaptive-2"), "0 collisions"))
     else:
         out.append(Verdict(claim, label, s.n > 0 and s.clean == s.n, none_txt(s, "adaptive-2"), "0 collisions"))
+    def why_none(s: CellSum, w: str) -> str:
+        """With no contact: how close the strategy came, beside the others (the sweep's own figures)."""
+        if s.contacts_total or s.closest is None:
+            return ""
+        others = ", ".join(f"{o} {c[o].closest:.3f} m" for o in STRATEGIES
+                           if o != w and c[o] is not None and c[o].closest is not None)
+        f = str(s.key.get(FORM, form))
+        rule = ("in the guarded form no chosen rollout may touch, so a contact needs a square to drive into "
+                "the robot" if f != "endpoint" else "even the endpoint form's end-gap braking check chose no "
+                "rollout that touched")
+        return (f"; why none: its closest approach over {len(s.ok)} runs was {s.closest:.3f} m "
+                f"(others: {others}) — the robot kept clear: {rule}")
+
     claim = "fixed has ≥ 1 contact on average"
     s = c["fixed"]
     if s is None:
@@ -608,7 +627,7 @@ def _t5_claims(grp: list[CellSum], label: str) -> list[Verdict]:
         m, ci = _mean_ci([float(x) for x in s.contacts()])
         out.append(Verdict(claim, label, m is not None and m >= 1.0,
                            f"fixed: {_mci(m, ci)} contacts per run ({s.contacts_total} in {len(s.ok)} runs, "
-                           f"{s.runs_with_contact} runs with a contact)", "3 collisions"))
+                           f"{s.runs_with_contact} runs with a contact){why_none(s, 'fixed')}", "3 collisions"))
     claim = "adaptive-1 has some contacts"
     s = c["adaptive-1"]
     if s is None:
@@ -616,7 +635,8 @@ def _t5_claims(grp: list[CellSum], label: str) -> list[Verdict]:
     else:
         out.append(Verdict(claim, label, s.contacts_total > 0,
                            f"adaptive-1: {s.contacts_total} contact events in {s.n} runs "
-                           f"({s.runs_with_contact} runs with a contact)", "≥ 1 collision"))
+                           f"({s.runs_with_contact} runs with a contact){why_none(s, 'adaptive-1')}",
+                           "≥ 1 collision"))
     claim = "adaptive-2 and adaptive-3 have none (every run reached, 0 contacts)"
     m2 = [w for w in ("adaptive-2", "adaptive-3") if c[w] is None]
     if m2:

@@ -111,6 +111,17 @@ def test_table5_verdicts_follow_the_data(tmp_path):
     assert v2[("adaptive-2 and adaptive-3 have none (every run reached, 0 contacts)", g)] == "does not hold"
     assert v2[("adaptive-1 has some contacts", g)] == "holds"
 
+    def no_contacts(c, seed):
+        w = c.key["local_planner.weighting"]
+        return {"avg_speed": paper_like[w][0], "min_gap": 0.19 if w == "fixed" else 0.44}
+
+    _synthetic(tmp_path / "none", T5, no_contacts)
+    text = write_report(tmp_path / "none").read_text()
+    line = next(x for x in text.splitlines() if "fixed has ≥ 1 contact on average" in x)
+    # the report says why with the sweep's own figures: how close each strategy came
+    assert "does not hold" in line and "closest approach over 3 runs was 0.190 m" in line
+    assert "adaptive-1 0.440 m" in line and "guarded form" in line
+
 
 def test_compare_and_generic_reports(tmp_path):
     cmp_sw = SweepConfig.model_validate({
