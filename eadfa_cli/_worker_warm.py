@@ -3,16 +3,17 @@ worker forked from it starts warm (a spawned worker paid ~1.5 s of imports and c
 
 from .global_planner import warm_kernels
 from .local_planner import LocalPlanner  # noqa: F401
-from .sim import simulate  # noqa: F401
+from .sim import simulate
 
 warm_kernels()
-try:
+try:  # a 0.3 s run on a 3x3 map loads every kernel of the loop (rollouts, fused step, obstacles)
     import numpy as _np
 
-    from .kernels.rollout import dwa_rollouts as _roll
+    from .config import load_scenario
+    from .types import Grid
 
-    _e = _np.zeros(0)
-    _roll(_np.zeros((2, 2), _np.uint8), 1.0, 0.0, 0.0, 0.5, 0.5, 0.0, 0.0, 0.0, 0.0, 0.8, 0.7, 0.2, 0.9, 0.01,
-          0.02, 0.1, 1.0, 0.4, 2.0, _e, _e, _e, _e, _e, 0, False)
+    _scn = load_scenario(None, ["start=[0.5, 0.5]", "goal=[2.5, 2.5]", "sim.max_time=0.3",
+                                'obstacles=[{kind="pingpong", points=[[2.5, 0.5], [2.5, 1.5]], speed=0.2}]'])[0]
+    simulate(_scn, Grid(occ=_np.zeros((3, 3), _np.uint8)))
 except Exception:  # warming is an optimisation only
     pass

@@ -111,6 +111,96 @@ class LocalPlanner:
         self.a_w = math.radians(robot.a_w_deg)
         self.w_res = math.radians(cfg.w_res_deg)
 
+    def fast_params(self, pause_radius: float = 0.0):
+        """The ``fp``/``ip`` arrays of ``kernels.step`` (its module docstring) when its fast path
+        reproduces this planner bit for bit: every evaluator in use is a built-in one (heading,
+        safety, velocity) and so is the weighting (fixed, adaptive-1/2/3). Else None: a
+        third-party plugin takes the Python path, ``evaluate``."""
+        from eadfa_plugins.evaluators.terms import Heading, Safety, Velocity
+        from eadfa_plugins.weighting.strategies import Adaptive1, Adaptive2, Adaptive3, Fixed
+
+        from .kernels.step import FP_NAMES, IP_NAMES
+
+        cfg, robot = self.cfg, self.robot
+        codes = {Heading: 0, Safety: 1, Velocity: 2}
+        evals, weights = [], []
+        for name, ev in self.evaluators.items():
+            if type(ev) not in codes:
+                return None
+            evals.append(codes[type(ev)])
+            weights.append(float(cfg.weights[name]))
+        k = rho_th = 0.0
+        if "safety" not in cfg.weights:
+            weighting = 2
+        elif type(self.weighting) is Fixed:
+            weighting = 0
+        elif type(self.weighting) in (Adaptive1, Adaptive2, Adaptive3):
+            weighting = 1
+            k, rho_th = float(self.weighting.params.k), float(self.weighting.params.rho_th)
+        else:
+            return None
+        g = self.grid
+        f = {"res": g.res, "ox": g.origin[0], "oy": g.origin[1], "a_v": robot.a_v, "a_w": self.a_w, "dt": cfg.dt,
+             "radius": robot.radius, "d_sat": self.d_sat, "beta0": cfg.weights.get("safety", 0.0), "k": k,
+             "rho_th": rho_th,
+             "turn_limit": math.radians(cfg.turn_in_place_deg) if cfg.turn_in_place_deg is not None else 0.0,
+             "turn_speed": cfg.turn_speed, "pause_radius": pause_radius}
+        for e in range(3):
+            f[f"weight_{e}"] = weights[e] if e < len(weights) else 0.0
+        i = {"safety_form": {"endpoint": 0, "guarded": 1, "trajectory": 2}[cfg.safety_form],
+             "goal_speed_cap": int(cfg.goal_speed_cap), "turn_in_place": int(cfg.turn_in_place_deg is not None),
+             "weighting": weighting, "predictive_fallback": int(cfg.dynamic_obstacles == "predictive"),
+             "n_eval": len(evals), "heading": int(0 in evals), "rho_per_candidate": int(cfg.rho_mode == "per-candidate")}
+        for e in range(3):
+            i[f"eval_{e}"] = evals[e] if e < len(evals) else -1
+        return (np.array([float(f[n]) for n in FP_NAMES], dtype=np.float64),
+                np.array([int(i[n]) for n in IP_NAMES], dtype=np.int64))
+
+    def two_footprints(self, dyn) -> bool:
+        """Does ``rollouts`` add a second call for the squares' present footprints?"""
+        c = self.cfg
+        return c.dynamic_obstacles == "predictive" and c.predictive_footprints == "both" and len(dyn[0]) > 0
+
+    def evaluate_fast(self, state, goal, target, dyn, rho_point, params=None):
+        """``evaluate`` (no explanation) through the fast-path kernel ``kernels.step.score_step``:
+        the same Decision bit for bit. For tests: ``sim.simulate`` fuses the scoring with the move."""
+        from .kernels.rollout import dwa_rollouts
+        from .kernels.step import IP_NAMES, combine_footprints, goal_offsets, score_step
+
+        g, r, c = self.grid, self.robot, self.cfg
+        fp, ip = params if params is not None else self.fast_params()
+        x, y, th, v, w = (float(s) for s in state)
+        dyn_a = np.ascontiguousarray(np.array(dyn, dtype=np.float64).reshape(5, -1))
+
+        def call(m):
+            return dwa_rollouts(g.occ, g.res, g.origin[0], g.origin[1], x, y, th, v, w,
+                                r.v_min, r.v_max, self.w_max, r.a_v, self.a_w, c.v_res, self.w_res, c.dt,
+                                c.predict_time, r.radius, self.cap, *dyn_a, m, False)
+
+        out = call(DYN_MODES[c.dynamic_obstacles])
+        both = self.two_footprints(dyn)
+        if both:
+            combine_footprints(out, call(1))
+        v_, w_, end, end_gap, min_gap, _, d_gap, first, _ = out
+        nc = len(v_)
+        dx, dy = np.empty(nc), np.empty(nc)
+        goal_offsets(end, float(goal[0]), float(goal[1]), dx, dy)
+        phi = np.arctan2(dy, dx)
+        d_goal = math.hypot(target[0] - state[0], target[1] - state[1])
+        terms = np.empty(4)
+        chosen, n_adm, beta, rho, cv, cw, _, _ = score_step(g.occ, fp, ip, v_, w_, end, end_gap, min_gap, d_gap, first,
+                                                            phi, x, y, th, v, w, float(goal[0]), float(goal[1]),
+                                                            d_goal, float(rho_point[0]), float(rho_point[1]), dyn_a,
+                                                            terms)
+        cend = (float(end[chosen, 0]), float(end[chosen, 1]), float(end[chosen, 2])) if chosen >= 0 else \
+            (state[0], state[1], state[2])
+        names = {0: "heading", 1: "safety", 2: "velocity"}
+        first_eval = IP_NAMES.index("eval_0")
+        codes = ip[first_eval:first_eval + ip[IP_NAMES.index("n_eval")]]
+        out_terms = {names[int(e)]: float(terms[int(e)]) for e in codes}
+        out_terms["G"] = float(terms[3])
+        return Decision(float(cv), float(cw), int(chosen), nc, int(n_adm), float(beta), float(rho), cend, out_terms)
+
     def rollouts(self, state, dyn, want_traj=False):
         from .kernels.rollout import dwa_rollouts
 

@@ -127,3 +127,19 @@ def state_arrays(obstacles, t: float):
         arr[2, i], arr[3, i] = o.velocity(t)
         arr[4, i] = o.half
     return arr[0].copy(), arr[1].copy(), arr[2].copy(), arr[3].copy(), arr[4].copy()
+
+
+def obstacle_arrays(obstacles):
+    """The obstacles as the arrays of ``kernels.step`` (``of`` (K, 11), ``legs`` (L, 3)): the very
+    leg points, leg lengths and totals ``MovingObstacle.position`` uses, so positions agree bitwise."""
+    kinds = {"linear": 0.0, "pingpong": 1.0, "waypoints": 2.0}
+    of = np.zeros((len(obstacles), 11))
+    rows: list[list[float]] = []
+    for i, o in enumerate(obstacles):
+        pts, lens = o._leg_pts, o._leg_lens
+        of[i] = (kinds[o.kind], o.speed, float(o.direction[0]), float(o.direction[1]), o.stop_time, o.start_time,
+                 1.0 if o.loop else 0.0, o._total, o.half, len(rows), len(pts))
+        for j, p in enumerate(pts):
+            rows.append([p[0], p[1], lens[j] if j < len(lens) else 0.0])
+    legs = np.array(rows, dtype=np.float64).reshape(len(rows), 3)
+    return of, legs

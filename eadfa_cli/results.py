@@ -27,7 +27,8 @@ def run_record(run, scn: Scenario, map_path: str) -> dict:
     return {"format": FORMAT, **run_summary(run, scn), "map_file": str(map_path),
             "steps": {k: np.asarray(v).tolist() for k, v in run.steps.items()},
             "obstacles": np.asarray(run.obstacles).tolist(), "obstacle_sizes": run.obstacle_sizes,
-            "global_paths": [np.asarray(p).tolist() for p in run.global_paths], "config": run.config}
+            "global_paths": [np.asarray(p).tolist() for p in run.global_paths], "config": run.config,
+            **run.extra}
 
 
 def save_run(path, run, scn: Scenario, map_path: str) -> None:

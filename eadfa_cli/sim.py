@@ -13,11 +13,13 @@ import numpy as np
 from .config import Scenario
 from .errors import EadfaError
 from .global_planner import plan, warm_kernels
-from .local_planner import LocalPlanner
-from .obstacles import build_obstacles, state_arrays
+from .local_planner import DYN_MODES, LocalPlanner
+from .obstacles import build_obstacles, obstacle_arrays, state_arrays
 from .types import Grid
 
 OUTCOMES = ("reached", "deadlock", "no_progress", "timeout", "collision", "wall_time")
+REC_NAMES = ("t", "x", "y", "theta", "v", "w", "goal_x", "goal_y", "k", "beta", "rho", "n_cand", "n_adm", "chosen",
+             "gap_static", "gap_dynamic", "rho_x", "rho_y", "heading", "safety", "velocity", "G", "step_ms")
 
 
 @dataclass
@@ -83,6 +85,66 @@ def _grid_with_obstacles(grid: Grid, dyn, x: float, y: float, radius: float) -> 
     return Grid(occ=occ, res=res, origin=grid.origin, source=grid.source, meta=grid.meta)
 
 
+class _FastRun:
+    """The fast path of the loop (``sim.fast``, default on). Per control step: ``dwa_rollouts``
+    (through its dispatcher, as ``LocalPlanner.rollouts``), numpy's ``arctan2`` for the heading
+    term, then one ``kernels.step.fused_step`` call that scores, records into preallocated arrays,
+    moves the robot and the squares and measures the gaps. Only the loop's control logic (local
+    goals, replans, contacts, clocks) stays in Python, shared with the reference path.
+    ``ok`` is False when a plugin in use is not built in (the Python path then runs)."""
+
+    def __init__(self, planner: LocalPlanner, grid: Grid, obstacles, sim_cfg, n_steps_max: int, x, y, th):
+        params = planner.fast_params(sim_cfg.pause_radius)
+        self.ok = params is not None
+        if not self.ok:
+            return
+        from .kernels.step import (
+            IP_NAMES,
+            REC_F,
+            REC_I,
+            combine_footprints,
+            fused_step,
+            goal_offsets,
+            start_obstacles,
+        )
+
+        self.kernel, self.goal_offsets, self.combine = fused_step, goal_offsets, combine_footprints
+        self.fp, self.ip = params
+        self.heading = bool(self.ip[IP_NAMES.index("heading")])
+        self.of, self.legs = obstacle_arrays(obstacles)
+        self.st = np.array([x, y, th, 0.0, 0.0, x, y], dtype=np.float64)
+        self.dyn = np.zeros((5, len(obstacles)))
+        self.cap = max(1, min(n_steps_max, 4096))
+        self.rec_f = np.empty((len(REC_F), self.cap))
+        self.rec_i = np.empty((len(REC_I), self.cap), np.int64)
+        self.obs = np.empty((self.cap + 1, len(obstacles), 2))
+        self.names_f, self.names_i = REC_F, REC_I
+        self.i_ms = REC_F.index("step_ms")  # the one column the loop writes itself
+        self.both = planner.two_footprints(self.dyn)
+        start_obstacles(self.of, self.legs, self.dyn, self.obs)
+
+    def grow(self) -> None:
+        """Double the record's capacity (it starts at min(steps allowed, 4096))."""
+        n = self.cap
+        self.cap = 2 * n
+        for name in ("rec_f", "rec_i"):
+            old = getattr(self, name)
+            new = np.empty((old.shape[0], self.cap), old.dtype)
+            new[:, :n] = old
+            setattr(self, name, new)
+        obs = np.empty((self.cap + 1,) + self.obs.shape[1:])
+        obs[:n + 1] = self.obs[:n + 1]
+        self.obs = obs
+
+    def steps(self, n: int) -> dict[str, np.ndarray]:
+        """The record of steps 0..n-1 as the reference path's arrays (same names, order, dtypes)."""
+        if n == 0:
+            return {name: np.asarray([]) for name in REC_NAMES}
+        cols = {name: self.rec_f[j, :n].copy() for j, name in enumerate(self.names_f)}
+        cols.update({name: self.rec_i[j, :n].copy() for j, name in enumerate(self.names_i)})
+        return {name: cols[name] for name in REC_NAMES}
+
+
 def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) -> RunResult:
     seed = scn.sim.seed if seed is None else seed
     lp_cfg, sim, robot = scn.local_planner, scn.sim, scn.robot
@@ -107,10 +169,12 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
     k = 1
     switch = lp_cfg.switch_radius * grid.res
     rho_point = (x, y)
-    rec: dict[str, list] = {n: [] for n in ("t", "x", "y", "theta", "v", "w", "goal_x", "goal_y", "k", "beta",
-                                            "rho", "n_cand", "n_adm", "chosen", "gap_static", "gap_dynamic",
-                                            "rho_x", "rho_y", "heading", "safety", "velocity", "G", "step_ms")}
-    obs_track = [np.array([o.position(0.0) for o in obstacles]).reshape(len(obstacles), 2)]
+    n_steps_max = int(math.ceil(sim.max_time / dt))
+    fast = _FastRun(planner, grid, obstacles, sim, n_steps_max, x, y, th) if sim.fast else None
+    if fast is not None and not fast.ok:
+        fast = None  # a plugin in use is not built in: the Python path
+    rec: dict[str, list] = {n: [] for n in REC_NAMES}
+    obs_track = [np.array([o.position(0.0) for o in obstacles]).reshape(len(obstacles), 2)] if fast is None else []
     events: list[dict] = []
     contacts = {"static": 0, "dynamic": 0, "dynamic_moving": 0, "dynamic_standing": 0}
     in_contact = {"static": False, "dynamic": False}
@@ -118,16 +182,36 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
     # deadlock / no-progress clocks (paused near moving obstacles)
     active = 0.0
     hist: list[tuple[float, float, float]] = [(0.0, x, y)]
-    best_d = math.hypot(target[0] - x, target[1] - y)
+    j_hist = 0  # the deadlock window's start in hist (only moves forward; see below)
+    d_target = math.hypot(target[0] - x, target[1] - y)
+    best_d = d_target
     ref_best, ref_time = best_d, 0.0
     clock0 = 0.0  # active time at which the deadlock clock last (re)started
     replans = 0
     outcome = "timeout"
     t = 0.0
     step = 0
-    n_steps_max = int(math.ceil(sim.max_time / dt))
+    k_rec = k
     step_time = 0.0
     dyn, dyn_t = None, None  # the obstacle state and the time it was computed for
+    n_obs = len(obstacles)
+    if fast is not None:
+        import eadfa_cli.kernels.rollout as _ro
+
+        dyn = fast.dyn  # (5, K), updated in place by every step
+        roll = _ro.dwa_rollouts  # looked up per run, as LocalPlanner.rollouts does per call
+        kernel, offsets, combine = fast.kernel, fast.goal_offsets, fast.combine
+        fp, ip, of, legs, st = fast.fp, fast.ip, fast.of, fast.legs, fast.st
+        rec_f, rec_i, obs = fast.rec_f, fast.rec_i, fast.obs
+        occ, res, ox, oy = grid.occ, grid.res, grid.origin[0], grid.origin[1]
+        rargs = (robot.v_min, robot.v_max, planner.w_max, robot.a_v, planner.a_w, lp_cfg.v_res, planner.w_res, dt,
+                 lp_cfg.predict_time, robot.radius, planner.cap)
+        d0, d1, d2, d3, d4 = dyn
+        mode = DYN_MODES[lp_cfg.dynamic_obstacles]
+        both, heading, i_ms = fast.both, fast.heading, fast.i_ms
+        nc_buf = 64
+        dxb, dyb, phib = np.zeros(nc_buf), np.zeros(nc_buf), np.zeros(nc_buf)
+        arctan2 = np.arctan2
     visible = None
     if lp_cfg.goal_visibility and lp_cfg.guidance == "path":
         from .kernels.geometry import segment_clearance
@@ -154,7 +238,7 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
         return plan(grid, (px, py), target, scn.global_planner, robot, field=field_).final.points
     sight_replans = 0
     while step < n_steps_max:
-        if math.hypot(target[0] - x, target[1] - y) < lp_cfg.goal_tolerance:
+        if d_target < lp_cfg.goal_tolerance:
             outcome = "reached"
             break
         if sim.wall_time_limit and time.perf_counter() - t_wall0 > sim.wall_time_limit:
@@ -185,68 +269,102 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
                         events.append({"t": t, "kind": "replan", "reason": "goal_hidden", "x": x, "y": y})
         else:
             goal = target
-        dyn = state_arrays(obstacles, t) if dyn_t != t else dyn  # computed after the last move
-        t0 = time.perf_counter()
-        dec, _, _ = planner.evaluate((x, y, th, v, w), goal, target, dyn, rho_point)
-        step_time += time.perf_counter() - t0
-        for name, val in (("t", t), ("x", x), ("y", y), ("theta", th), ("goal_x", goal[0]), ("goal_y", goal[1]),
-                          ("k", k), ("beta", dec.beta), ("rho", dec.rho), ("n_cand", dec.n_candidates),
-                          ("n_adm", dec.n_admissible), ("chosen", dec.index), ("rho_x", rho_point[0]),
-                          ("rho_y", rho_point[1]), ("step_ms", 1000 * (time.perf_counter() - t0))):
-            rec[name].append(val)
-        rec["v"].append(dec.v)
-        rec["w"].append(dec.w)
-        for name in ("heading", "safety", "velocity", "G"):
-            rec[name].append(dec.terms.get(name, 0.0))
-        # move one cycle (the rollout's first step)
-        v, w = dec.v, dec.w
-        x += v * dt * math.cos(th)
-        y += v * dt * math.sin(th)
-        th += w * dt
-        th = (th + math.pi) % (2 * math.pi) - math.pi
-        t = (step + 1) * dt
-        step += 1
-        rho_point = (dec.end[0], dec.end[1]) if dec.index >= 0 else (x, y)
-        dyn = state_arrays(obstacles, t)
-        dyn_t = t
-        obs_track.append(np.column_stack([dyn[0], dyn[1]]) if obstacles else np.zeros((0, 2)))
-        gs, gd = _point_gaps(grid, robot.radius, x, y, dyn[0], dyn[1], dyn[4])
-        rec["gap_static"].append(gs)
-        rec["gap_dynamic"].append(gd if math.isfinite(gd) else np.nan)
+        k_rec = k
+        if fast is not None:
+            if step >= fast.cap:
+                fast.grow()
+                rec_f, rec_i, obs = fast.rec_f, fast.rec_i, fast.obs
+            t0 = time.perf_counter()
+            out = roll(occ, res, ox, oy, x, y, th, v, w, *rargs, d0, d1, d2, d3, d4, mode, False)
+            if both:  # the squares' present footprints too (LocalPlanner.rollouts)
+                combine(out, roll(occ, res, ox, oy, x, y, th, v, w, *rargs, d0, d1, d2, d3, d4, 1, False))
+            c_v, c_w, c_end, c_end_gap, c_min_gap, _, c_d_gap, c_first, _ = out
+            if heading:
+                # the heading term's bearings, with numpy's arctan2 as the Heading plugin (its SIMD
+                # arctan2 and libm's atan2 differ in the last bit for a few per cent of inputs)
+                nc = len(c_v)
+                if nc > nc_buf:
+                    nc_buf = 2 * nc
+                    dxb, dyb, phib = np.zeros(nc_buf), np.zeros(nc_buf), np.zeros(nc_buf)
+                offsets(c_end, goal[0], goal[1], dxb, dyb)
+                arctan2(dyb, dxb, out=phib)
+            x, y, th, v, w, gs, gd, near_c = kernel(occ, fp, ip, of, legs, st, dyn, rec_f, rec_i, obs, c_v, c_w, c_end,
+                                                    c_end_gap, c_min_gap, c_d_gap, c_first, phib, step, k, goal[0],
+                                                    goal[1], d_target)
+            t1 = time.perf_counter()
+            step_time += t1 - t0
+            rec_f[i_ms, step] = 1000 * (t1 - t0)
+            near = near_c == 1 or (near_c == 2 and any(
+                math.hypot(dyn[0][i] - x, dyn[1][i] - y) < sim.pause_radius + dyn[4][i] for i in range(n_obs)))
+            t = (step + 1) * dt
+            step += 1
+        else:
+            dyn = state_arrays(obstacles, t) if dyn_t != t else dyn  # computed after the last move
+            t0 = time.perf_counter()
+            dec, _, _ = planner.evaluate((x, y, th, v, w), goal, target, dyn, rho_point)
+            step_time += time.perf_counter() - t0
+            for name, val in (("t", t), ("x", x), ("y", y), ("theta", th), ("goal_x", goal[0]), ("goal_y", goal[1]),
+                              ("k", k), ("beta", dec.beta), ("rho", dec.rho), ("n_cand", dec.n_candidates),
+                              ("n_adm", dec.n_admissible), ("chosen", dec.index), ("rho_x", rho_point[0]),
+                              ("rho_y", rho_point[1]), ("step_ms", 1000 * (time.perf_counter() - t0))):
+                rec[name].append(val)
+            rec["v"].append(dec.v)
+            rec["w"].append(dec.w)
+            for name in ("heading", "safety", "velocity", "G"):
+                rec[name].append(dec.terms.get(name, 0.0))
+            # move one cycle (the rollout's first step)
+            v, w = dec.v, dec.w
+            x += v * dt * math.cos(th)
+            y += v * dt * math.sin(th)
+            th += w * dt
+            th = (th + math.pi) % (2 * math.pi) - math.pi
+            t = (step + 1) * dt
+            step += 1
+            rho_point = (dec.end[0], dec.end[1]) if dec.index >= 0 else (x, y)
+            dyn = state_arrays(obstacles, t)
+            dyn_t = t
+            obs_track.append(np.column_stack([dyn[0], dyn[1]]) if obstacles else np.zeros((0, 2)))
+            gs, gd = _point_gaps(grid, robot.radius, x, y, dyn[0], dyn[1], dyn[4])
+            rec["gap_static"].append(gs)
+            rec["gap_dynamic"].append(gd if math.isfinite(gd) else np.nan)
+            near = any(math.hypot(dyn[0][i] - x, dyn[1][i] - y) < sim.pause_radius + dyn[4][i]
+                       for i in range(n_obs))
         min_gap = min(min_gap, gs, gd)
-        for kind, gap in (("static", gs), ("dynamic", gd)):
-            now = gap <= 0.0
-            if now and not in_contact[kind]:
-                contacts[kind] += 1
-                ev = {"t": t, "kind": kind, "x": x, "y": y, "v": v, "gap": gap}
-                if kind == "dynamic":
-                    moving = v >= sim.moving_threshold
-                    contacts["dynamic_moving" if moving else "dynamic_standing"] += 1
-                    ev["robot"] = "moving" if moving else "standing"
-                events.append(ev)
-            in_contact[kind] = now
+        if gs <= 0.0 or gd <= 0.0 or in_contact["static"] or in_contact["dynamic"]:
+            for kind, gap in (("static", gs), ("dynamic", gd)):
+                now = gap <= 0.0
+                if now and not in_contact[kind]:
+                    contacts[kind] += 1
+                    ev = {"t": t, "kind": kind, "x": x, "y": y, "v": v, "gap": gap}
+                    if kind == "dynamic":
+                        moving = v >= sim.moving_threshold
+                        contacts["dynamic_moving" if moving else "dynamic_standing"] += 1
+                        ev["robot"] = "moving" if moving else "standing"
+                    events.append(ev)
+                in_contact[kind] = now
         if sim.stop_on_collision and (in_contact["static"] or in_contact["dynamic"]):
             outcome = "collision"
             break
-        # clocks
-        near = any(math.hypot(dyn[0][i] - x, dyn[1][i] - y) < sim.pause_radius + dyn[4][i]
-                   for i in range(len(obstacles)))
+        # clocks (paused while a moving obstacle is near)
         if not near:
             active += dt
             hist.append((active, x, y))
-        d_t = math.hypot(target[0] - x, target[1] - y)
-        best_d = min(best_d, d_t)
-        if best_d < ref_best - sim.no_progress_dist or (lp_cfg.guidance == "path" and rec["k"][-1] != k):
+        d_target = math.hypot(target[0] - x, target[1] - y)  # also the next step's "reached" test
+        best_d = min(best_d, d_target)
+        if best_d < ref_best - sim.no_progress_dist or (lp_cfg.guidance == "path" and k_rec != k):
             ref_best, ref_time = best_d, active
         stuck = None
         # the window must lie wholly after the last (re)start: after a replan ``hist`` held only the
         # current pose, so the very next step compared the robot with itself (displacement 0) and
         # declared a new deadlock -- all max_replans replans were spent in 3 consecutive steps
         if active - clock0 >= sim.deadlock_time:
-            j = len(hist) - 1
-            while j > 0 and hist[j][0] > active - sim.deadlock_time:
-                j -= 1
-            if math.hypot(x - hist[j][1], y - hist[j][2]) < sim.deadlock_dist:
+            # the last entry at or before active - deadlock_time (else entry 0): hist's times rise
+            # and so does the bound, so the index only moves forward (a scan back from the end
+            # walked ~100 entries every step)
+            bound = active - sim.deadlock_time
+            while j_hist + 1 < len(hist) and hist[j_hist + 1][0] <= bound:
+                j_hist += 1
+            if math.hypot(x - hist[j_hist][1], y - hist[j_hist][2]) < sim.deadlock_dist:
                 stuck = "deadlock"
         if stuck is None and active - ref_time >= sim.no_progress_time:
             stuck = "no_progress"
@@ -263,13 +381,19 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
                 k = 1
                 events.append({"t": t, "kind": "replan", "reason": stuck, "x": x, "y": y})
                 hist = [(active, x, y)]
+                j_hist = 0
                 clock0 = active
                 ref_best, ref_time = best_d, active
                 continue
             outcome = stuck
             break
     compute_s = time.perf_counter() - t_wall0
-    steps = {n: np.asarray(vals) for n, vals in rec.items()}
+    if fast is not None:
+        steps = fast.steps(step)
+        obs_arr = fast.obs[:step + 1].copy()
+    else:
+        steps = {n: np.asarray(vals) for n, vals in rec.items()}
+        obs_arr = np.array(obs_track)
     xs = np.append(steps["x"], x) if step else np.array([x])
     ys = np.append(steps["y"], y) if step else np.array([y])
     length = float(np.hypot(np.diff(xs), np.diff(ys)).sum())
@@ -294,6 +418,6 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
         "global_points": int(result.final.stats.transition_points),
         "final_pose": [x, y, th],
     }
-    return RunResult(metrics=metrics, steps=steps, obstacles=np.array(obs_track), global_paths=global_paths,
+    return RunResult(metrics=metrics, steps=steps, obstacles=obs_arr, global_paths=global_paths,
                      obstacle_sizes=[o.size for o in obstacles], events=events,
-                     config=scn.model_dump(mode="json"), seed=seed)
+                     config=scn.model_dump(mode="json"), seed=seed, extra={"fast_path": fast is not None})
