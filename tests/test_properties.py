@@ -128,9 +128,11 @@ def test_dwa_window_and_chosen_command_respect_the_limits(case, vw, theta, name,
     assert np.all(np.abs(ex.v - v) <= dv) and np.all(np.abs(ex.w - w) <= dw)
     assert np.all(np.abs(ex.w) <= math.radians(rb.w_max_deg) + 1e-12)
     assert rb.v_min - 1e-12 <= dec.v <= rb.v_max + 1e-12 and abs(dec.v - v) <= dv and abs(dec.w - w) <= dw
-    if dec.index >= 0:
-        assert ex.admissible[dec.index]
+    if ex.admissible.any():
+        assert dec.index >= 0 and ex.admissible[dec.index]
         assert ex.score[dec.index] >= ex.score[ex.admissible].max() - 1e-12
+    else:  # nothing admissible: braking (-1), or ea-dfa+'s least-bad / escape rollout, still in the window
+        assert dec.index == -1 or name == "ea-dfa+"
 
 
 @given(grids(max_side=10), st.integers(0, 2**31 - 1), st.sampled_from(sorted(PLANNERS)))
