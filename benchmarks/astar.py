@@ -156,8 +156,11 @@ def bench_problem(prob, table, peers, state, runs, ref_limit):
         lists = occ.tolist()
         tr, (rpath, rcost, rexp) = measure(lambda: ref.astar(lists, prob.start, prob.goal), runs)
         state["ref_rate"] = rexp / tr.median
+        same = ([divmod(int(v), cols) for v in path] == [tuple(c) for c in rpath]
+                and rexp == exp and (rcost == cost or not rpath))
         row("plain-Python reference", tr, cost=rcost, cells=rpath, expansions=rexp,
-            note="")
+            note="same path, cost, expansions as eadfa" if same else "DIFFERS from eadfa!")
+        table.rows[-1]["identical"] = same
     else:
         table.rows.append({"map": label, "method": "plain-Python reference",
                            "note": f"skipped: ~{predicted:.0f} s > {ref_limit:.0f} s"})
@@ -200,7 +203,8 @@ def run(quick: bool, out: dict) -> list[Table]:
         f"networkx: graph of our movement model, built once outside the timing; only on maps ≤ {NX_MAX_CELLS:,} "
         "cells. Expansions counted in an untimed run (distinct expanded nodes + goal).",
         f"plain-Python reference: only where a query is predicted ≤ {ref_limit:.0f} s "
-        "(from its measured expansions/s).",
+        "(from its measured expansions/s); its path, cost (bit for bit) and expansion count are "
+        "compared with eadfa's.",
         f"{runs} timed runs after 1 warm-up for every method.",
     ]
     ct = compile_times(COMPILE_CODE, 2 if quick else 5)

@@ -84,9 +84,12 @@ def run(quick: bool, out: dict) -> list[Table]:
         f"robot safety distance {robot.safety_distance} m; Moving AI / generated maps at 1 m per cell.",
         f"{runs} timed plan() calls after 1 warm-up; the clearance field is computed once outside.",
         "Sum ratio ≤ 1 means the three stages cost no more than the A* search itself.",
+        "Stages run as whole-path kernels (eadfa_cli/kernels/stages.py), bit-identical to the former "
+        "Python loops; the tiny paper maps are dominated by 3 plugin calls + kernel dispatch.",
     ]
     ct = compile_times(COMPILE_CODE, 2 if quick else 5)
     out["compile_plan"] = ct
-    comp = Table("plan(): first call in a fresh process (A* + geometry kernels; cold = empty NUMBA_CACHE_DIR)",
+    comp = Table("plan(): first call in a fresh process (A*, geometry and stage kernels; cold = empty "
+                 "NUMBA_CACHE_DIR)",
                  COMPILE_COLUMNS, compile_rows("plan() paper-20x20-s1", ct))
     return [table, comp]

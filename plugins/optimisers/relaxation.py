@@ -17,24 +17,38 @@ class RelaxParams(BaseModel):
     step: float = param(0.1, "candidate spacing along a segment, in cells (x resolution)", "cells", gt=0, le=10)
 
 
+_loaded = False
+
+
+def _kernel():
+    """``kernels.stages.relax``; the first call in a process also loads its cached machine code
+    (tens of ms) with a tiny problem."""
+    global _loaded
+    from eadfa_cli.kernels.stages import relax
+
+    if not _loaded:
+        pts = np.array([[0.5, 0.5], [1.5, 0.5], [1.5, 1.5]])
+        relax(np.zeros((2, 2), np.uint8), np.full((2, 2), 0.5), 1.0, 0.0, 0.0, pts, 0.1, 0.1, False)
+        _loaded = True
+    return relax
+
+
 @register("optimizer", "relax")
 class Relaxation(GlobalOptimizer):
     summary = "paper stages 2/3: slide each point toward the next while the previous point still sees it"
     Params = RelaxParams
 
+    def __init__(self, params=None):
+        super().__init__(params)
+        _kernel()  # load the kernel here, not inside the timed optimise() of plan()'s stages
+
     def optimise(self, points: np.ndarray, ctx: OptimiseContext) -> np.ndarray:
-        pts = [p.copy() for p in (points if self.params.direction == "forward" else points[::-1])]
-        step = self.params.step * ctx.grid.res
-        i = 1
-        while i < len(pts) - 1:
-            prev, cur, nxt = pts[i - 1], pts[i], pts[i + 1]
-            k = ctx.first_clear_candidate(prev, cur, nxt, step)
-            if k == 0:
-                del pts[i]  # the next point itself is visible: Q_i is redundant
-                continue
-            if k > 0:
-                u = (cur - nxt) / np.hypot(*(cur - nxt))
-                pts[i] = nxt + k * step * u
-            i += 1
-        out = np.array(pts, dtype=np.float64)
-        return out if self.params.direction == "forward" else out[::-1].copy()
+        # the loop runs in one kernel: for each interior Q_i, with P the previous output point and
+        # N the next input point, ctx.first_clear_candidate(P, Q_i, N, step) = k; k == 0 drops
+        # Q_i, k > 0 moves it to N + k*step*(Q_i-N)/|Q_i-N|, -1 keeps it
+        g = ctx.grid
+        pts = np.ascontiguousarray(points, dtype=np.float64)
+        if len(pts) <= 2:
+            return pts.copy()
+        return _kernel()(g.occ, ctx.field, float(g.res), float(g.origin[0]), float(g.origin[1]), pts,
+                         float(self.params.step * g.res), float(ctx.d_th), self.params.direction == "reverse")
