@@ -21,10 +21,38 @@ SWEEP = "table5-strategies"
 TARGET = 1.8
 
 
-def _cmd(runs: int, jobs: int, out: str) -> list[str]:
+def _cmd(runs: int | None, jobs: int, out: str, sweep: str = SWEEP) -> list[str]:
     exe = shutil.which("eadfa")
     base = [exe] if exe else [sys.executable, "-m", "eadfa_cli.cli"]
-    return base + ["sweep", SWEEP, "--runs", str(runs), "--jobs", str(jobs), "--quiet", "--out", out]
+    return base + ["sweep", sweep, *(["--runs", str(runs)] if runs else []), "--jobs", str(jobs), "--quiet",
+                   "--out", out]
+
+
+def _spin(n: int) -> int:
+    s = 0
+    for i in range(n):
+        s += i * i
+    return s
+
+
+def _ceiling(repeats: int, n: int = 6_000_000) -> list[float]:
+    """The machine's own 2-process ceiling, in the same run: two pure-Python loops one after the
+    other vs in a 2-worker forkserver pool (the sweep's start method), workers started beforehand."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn")
+    out = []
+    with ctx.Pool(2) as pool:
+        pool.map(_spin, [1, 1])
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            _spin(n)
+            _spin(n)
+            serial = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            pool.map(_spin, [n, n])
+            out.append(serial / (time.perf_counter() - t0))
+    return out
 
 
 def _time(cmd: list[str]) -> float:
@@ -41,38 +69,55 @@ def _count_runs(out: str) -> int:
     return sum(1 for line in p.read_text().splitlines() if line.strip()) if p.exists() else 0
 
 
-def run(quick: bool, out: dict) -> list[Table]:
-    runs = 3 if quick else 10  # per cell; table5-strategies has 8 cells (4 strategies x 2 rho readings)
-    repeats = 2 if quick else 3
+def _scaling(sweep: str, runs: int | None, repeats: int, tmp: str, ceiling: Timing, note: str) -> tuple[Table, dict]:
     times: dict[int, list[float]] = {1: [], 2: []}
     n_runs = {}
-    with tempfile.TemporaryDirectory(prefix="eadfa-bench-sweep-") as tmp:
-        _time(_cmd(1 if quick else runs, 1, str(Path(tmp) / "warmup")))  # fills the numba cache, page cache, .pyc
-        for i in range(repeats):
-            for jobs in (1, 2):
-                d = str(Path(tmp) / f"j{jobs}-{i}")  # fresh out dir each time (no --resume skipping)
-                times[jobs].append(_time(_cmd(runs, jobs, d)))
-                n_runs[jobs] = _count_runs(d)
+    for i in range(repeats):
+        for jobs in (1, 2):
+            d = str(Path(tmp) / f"{sweep}-j{jobs}-{i}")  # fresh out dir each time (no --resume skipping)
+            times[jobs].append(_time(_cmd(runs, jobs, d, sweep)))
+            n_runs[jobs] = _count_runs(d)
     t1, t2 = Timing(times[1]), Timing(times[2])
     cols = [("jobs", "--jobs", "s"), ("runs", "simulations", "d"), ("median_s", "median s", "f2s"),
             ("range", "min–max s", "range_f2s"), ("per_run", "ms per simulation", "ms"),
             ("speedup", "jobs1 / this", "x"), ("target", "target", "s")]
-    table = Table(f"Sweep scaling: eadfa sweep {SWEEP} --runs {runs} (whole processes; speed-up = jobs 1 median / "
+    label = f"--runs {runs}" if runs else "(the file's runs per cell)"
+    table = Table(f"Sweep scaling: eadfa sweep {sweep} {label} (whole processes; speed-up = jobs 1 median / "
                   "jobs N median, same run)", cols)
     for jobs, tm in ((1, t1), (2, t2)):
         table.rows.append({"jobs": str(jobs), "runs": n_runs[jobs], "median_s": tm.median, "range": (tm.lo, tm.hi),
                            "per_run": tm.median / max(n_runs[jobs], 1), "speedup": t1.median / tm.median,
-                           "target": f"≥ {TARGET}×" if jobs == 2 else "", "timing": tm.as_dict()})
+                           "target": (f"≥ {TARGET}×" if sweep == SWEEP else "") if jobs == 2 else "",
+                           "timing": tm.as_dict()})
+    table.notes += [
+        f"{repeats} repeats per job count, alternating 1, 2; each into a fresh --out directory; stdout (the "
+        "aggregated table) discarded. " + note,
+        f"The machine's own ceiling in this run: two pure-Python loops in a 2-worker pool ran "
+        f"{ceiling.median:.2f}× (min {ceiling.lo:.2f}, max {ceiling.hi:.2f}) faster than one after the other "
+        f"(5 repeats); this sweep reached {t1.median / t2.median / ceiling.median:.0%} of that.",
+    ]
+    return table, {"runs_per_cell": runs, "repeats": repeats, "jobs1_s": times[1], "jobs2_s": times[2],
+                   "ratio_jobs1_over_jobs2": t1.median / t2.median}
+
+
+def run(quick: bool, out: dict) -> list[Table]:
+    repeats = 2 if quick else 3
     try:
         usable = len(os.sched_getaffinity(0))
     except AttributeError:
         usable = os.cpu_count()
-    table.notes += [
-        f"{repeats} repeats per job count after 1 untimed warm-up sweep (--jobs 1{', --runs 1' if quick else ''}), alternating 1, 2; each into a "
-        "fresh --out directory; stdout (the aggregated table) discarded.",
-        f"Cores usable by this process: {usable}. A sweep process also pays start-up (imports, numba cache load: "
-        "~1 s) and the jobs-2 pool its workers' start-up, which the fixed part of the time does not parallelise.",
-    ]
-    out["sweep"] = {"runs_per_cell": runs, "repeats": repeats, "jobs1_s": times[1], "jobs2_s": times[2],
-                    "ratio_jobs1_over_jobs2": t1.median / t2.median}
-    return [table]
+    with tempfile.TemporaryDirectory(prefix="eadfa-bench-sweep-") as tmp:
+        _time(_cmd(1, 1, str(Path(tmp) / "warmup")))  # fills the numba cache, page cache, .pyc
+        ceiling = Timing(_ceiling(5))
+        fixed = (f"Cores usable by this process: {usable}. Every sweep process pays a fixed ~1.6 s (imports and "
+                 "loading the cached kernels, in the jobs-2 fork server before any worker starts) that does not "
+                 "parallelise.")
+        t5, r5 = _scaling(SWEEP, 5 if quick else None, repeats, tmp, ceiling, fixed)
+        tables = [t5]
+        res = {SWEEP: r5, "cpu_ceiling": ceiling.as_dict()}
+        if not quick:  # a sweep whose work outweighs the fixed cost
+            tc, rc = _scaling("compare", None, repeats, tmp, ceiling, fixed)
+            tables.append(tc)
+            res["compare"] = rc
+    out["sweep"] = res
+    return tables

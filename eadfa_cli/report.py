@@ -26,7 +26,7 @@ from typing import Any
 
 from .errors import InputFileError
 from .io import atomic_path, atomic_write_text
-from .sweep import SweepConfig, aggregate, cells, run_specs
+from .sweep import SweepConfig, _t95, aggregate, cells, run_specs
 
 KSAT = "local_planner.k_sat"
 WEIGHT = "local_planner.weighting"
@@ -66,12 +66,6 @@ PAPER_CMP_LEN = {"paper-20x20-s1": (27.846, None), "paper-20x20-s2": (28.052, 33
 
 # ---------------------------------------------------------------------------------------------
 # statistics
-
-
-def _t95(n: int) -> float:
-    from scipy.stats import t
-
-    return float(t.ppf(0.975, n - 1))
 
 
 def _mean_ci(vals: list[float]) -> tuple[float | None, float | None]:

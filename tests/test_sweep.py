@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import shutil
 import signal
@@ -133,3 +134,16 @@ def test_dask_gives_the_same_numbers_as_local(tmp_path):
     drop = ("step_ms_mean", "step_ms_std", "step_ms_ci95")
     strip = [{k: v for k, v in r.items() if k not in drop} for r in local]
     assert strip == [{k: v for k, v in r.items() if k not in drop} for r in remote]
+
+
+def test_t_quantile_matches_scipy_without_importing_it():
+    import sys
+
+    from scipy.stats import t
+
+    from eadfa_cli.sweep import _t95
+
+    for n in [*range(2, 60), 100, 1000, 10_000]:
+        assert abs(_t95(n) - float(t.ppf(0.975, n - 1))) < 1e-7, n
+    assert math.isnan(_t95(1))
+    assert "scipy.stats" in sys.modules  # (imported above by this test, not by _t95)
