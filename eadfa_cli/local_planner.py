@@ -246,14 +246,18 @@ class LocalPlanner:
             reasons = ["" if a else ("contact along the rollout" if cfg.safety_form != "endpoint" and mg <= 0
                                      else "cannot brake before the obstacle")
                        for a, mg in zip(admissible, min_gap)]
-        if cfg.goal_speed_cap:
-            d_goal = math.hypot(target[0] - state[0], target[1] - state[1])
-            cap_v = max(math.sqrt(2.0 * robot.a_v * d_goal), float(v.min()))
-            fast = v > cap_v + 1e-12
+        def speed_cap(cap: float, why: str) -> None:
+            """Candidates faster than ``cap`` (never below the window's slowest) are not admissible."""
+            nonlocal admissible
+            fast = v > max(cap, float(v.min())) + 1e-12
             if explain:
                 for i in np.nonzero(fast & admissible)[0]:
-                    reasons[i] = "above the goal-approach speed cap"
+                    reasons[i] = why
             admissible &= ~fast
+
+        if cfg.goal_speed_cap:
+            d_goal = math.hypot(target[0] - state[0], target[1] - state[1])
+            speed_cap(math.sqrt(2.0 * robot.a_v * d_goal), "above the goal-approach speed cap")
         if cfg.turn_in_place_deg is not None:
             # ea-dfa+: a local goal behind the robot (after a replan or a detour) is met by
             # turning slowly; at full speed the weighted sum kept the robot driving away from it
@@ -261,12 +265,7 @@ class LocalPlanner:
             err = abs((math.atan2(goal[1] - state[1], goal[0] - state[0]) - state[2] + math.pi)
                       % (2 * math.pi) - math.pi)
             if err > math.radians(cfg.turn_in_place_deg):
-                cap_t = max(cfg.turn_speed, float(v.min()))
-                fast = v > cap_t + 1e-12
-                if explain:
-                    for i in np.nonzero(fast & admissible)[0]:
-                        reasons[i] = "local goal behind: turning slowly"
-                admissible &= ~fast
+                speed_cap(cfg.turn_speed, "local goal behind: turning slowly")
         # the safety weight of this step
         dyn_x, dyn_y, _, _, dyn_h = dyn
         if cfg.rho_mode == "per-candidate":

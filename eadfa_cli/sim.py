@@ -224,7 +224,7 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
         def visible(p):
             return segment_clearance(grid.occ, grid.res, grid.origin[0], grid.origin[1], x, y,
                                      float(p[0]), float(p[1]), sight, sight) >= sight
-    hidden_since = None  # active time from which the local goal has been out of sight
+    hidden_since = None  # simulated time from which the local goal has been out of sight
 
     def replan_from(px, py):
         """Global replan from the robot (ea-dfa+), round the moving squares where they stand now
