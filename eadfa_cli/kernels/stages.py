@@ -7,19 +7,20 @@ arithmetic in the same order, so its output is bit-identical to the Python loop 
 Every visibility test gives exactly the answer of ``geometry.segment_clear`` (and the candidate
 scan that of ``geometry.first_clear_candidate``), only cheaper:
 
-* ``_segment_clear``: segment_clear's lower-bound pass verbatim, then its exact test decided on a
-  band of half-width d_th - tol + margin instead of d_th + 1 m (see there why that is the same).
-* A *witness* - a blocked cell whose square lies closer than d_th - tol to the segment by
-  ``geometry.segment_box_dist`` - proves segment_clear's exact test fails: that test visits every
-  blocked cell within d_th + 1 m of the segment and stops below d_th - tol. One sample of the
-  lower-bound pass, computed with its formula, that falls below d_th - tol proves that pass fails
-  (it needs all samples above). Both together: not clear, without a scan (``_seen``).
-* Candidates sliding along one segment are settled in runs by one witness (convexity arguments in
-  ``_first_clear_candidate``).
+* segment_clear is (its lower-bound pass) or (its exact test). A blocked square within
+  rad = d_th - tol - mu of the segment makes *both* fail (``_first_clear_candidate`` shows why
+  for the pass), so such a *witness* answers False with no scan at all.
+* ``_band``, the exact test, runs on a band of half-width d_th - tol + ``_fine`` instead of
+  d_th + 1 m and skips squares whose distance to the segment's line is too large; on narrow
+  bands it runs before the lower-bound pass, which corridor paths at d_th = their own clearance
+  nearly always fail (``_segment_clear``).
+* Candidates sliding along one segment are settled in runs by one witness, and all at once by a
+  convex box of blocked cells next to Q (``_all_fail``): convexity arguments in
+  ``_first_clear_candidate``. Witnesses are first looked for next to the path's corner.
 
-Consecutive tests (candidates along one segment, one anchor against the next points) are usually
-blocked by the same cell, so a witness found once decides most of the following ones.
-``tests/test_astar.py`` checks all of this against geometry.py and the former Python loops.
+``mu`` (``_margin``, ~1e-6 cells) and ``_fine`` (~1e-12 cells) dwarf the rounding of the
+arithmetic involved (~1e-16 of the coordinates). ``tests/test_astar.py`` checks all of this
+against geometry.py and the former Python loops.
 """
 
 import math
@@ -27,7 +28,7 @@ import math
 import numpy as np
 
 from ._jit import njit
-from .geometry import border_dist, point_segment_dist, segment_box_dist
+from .geometry import border_dist, segment_box_dist
 
 
 @njit
@@ -67,21 +68,24 @@ def _margin(occ, res, ox, oy):
 
 
 @njit
-def _segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit):
-    """``geometry.segment_clear``, same answer: its lower-bound pass verbatim, then its exact test
-    ``segment_clearance(cap=d_th+1, stop_below=d_th-tol) >= d_th - tol`` decided on a narrower
-    band. That test is False iff some blocked square it visits has segment_box_dist < d_th - tol
-    (or an end point is nearer the border). Such a square is truly within d_th - tol + 1e-12 of
-    the segment, so the band of half-width d_th - tol + ``_margin`` visits it too, and
-    segment_clearance visits every square this band finds (its band is 1 m wider). On False the
-    square found becomes the witness ``wit``."""
-    tol = 1e-9
+def _fine(occ, res, ox, oy):
+    """A bound far above the rounding of a few operations on this map's coordinates (each ~1e-16 of
+    their size), and far below tol = 1e-9: 1e-12 cells plus 1e-14 of the coordinate range."""
     rows, cols = occ.shape
+    return 1e-12 * res + 1e-14 * (abs(ox) + abs(oy) + (rows + cols) * res)
+
+
+@njit
+def _lb_pass(field, res, ox, oy, ax, ay, bx, by, d_th):
+    """``geometry.segment_clear``'s lower-bound pass verbatim: 1 when every sample's bound
+    ``field[cell] - |p - centre| - half`` is >= d_th - tol, 0 when one is below, -1 when a sample
+    lies outside the grid (segment_clear then answers False at once)."""
+    tol = 1e-9
+    rows, cols = field.shape
     length = math.hypot(bx - ax, by - ay)
     step = 0.5 * res
     n = max(1, int(math.ceil(length / step)))
     half = 0.5 * length / n
-    ok = True
     for k in range(n + 1):
         t = k / n
         px = ax + t * (bx - ax)
@@ -89,23 +93,71 @@ def _segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit):
         c = int(math.floor((px - ox) / res))
         r = int(math.floor((py - oy) / res))
         if c < 0 or r < 0 or c >= cols or r >= rows:
-            return False
+            return -1
         cx = ox + (c + 0.5) * res
         cy = oy + (r + 0.5) * res
         lb = field[r, c] - math.hypot(px - cx, py - cy) - half
         if lb < d_th - tol:
-            ok = False
-            break
-    if ok:
-        return True
+            return 0
+    return 1
+
+
+@njit
+def _segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit):
+    """``geometry.segment_clear``, same answer. That is (lower-bound pass) or (exact test), the
+    exact test being ``segment_clearance(cap=d_th+1, stop_below=d_th-tol) >= d_th - tol``: False
+    iff an end point is nearer the border than thr = d_th - tol, or some blocked square it visits
+    has segment_box_dist < thr. Such a square is truly within thr + 1e-12 of the segment, so
+    ``_band`` (half-width thr + ``_margin``) finds one too, and segment_clearance visits every
+    square ``_band`` visits (its band is 1 m wider). On False the square found becomes the
+    witness ``wit``.
+
+    Order: the lower-bound pass first, as in geometry.py, unless thr <= res (a band at most
+    three cells wide) with both end points at least thr inside the map - then every sample of
+    that pass is inside the grid and the band decides first: no square nearer than thr, True
+    (whatever the pass says); one nearer than thr - mu, False (the pass fails too, see
+    ``_first_clear_candidate``); one in between, the pass decides. Corridor maps, where d_th is
+    the corridors' own clearance and the pass nearly always fails, skip it this way."""
+    tol = 1e-9
     thr = d_th - tol
-    if (border_dist(ax, ay, ox, oy, cols * res, rows * res) < thr
-            or border_dist(bx, by, ox, oy, cols * res, rows * res) < thr):
+    rows, cols = occ.shape
+    inside = (border_dist(ax, ay, ox, oy, cols * res, rows * res) >= thr
+              and border_dist(bx, by, ox, oy, cols * res, rows * res) >= thr)
+    if _margin(occ, res, ox, oy) < thr <= res and inside:
+        found = _band(occ, res, ox, oy, ax, ay, bx, by, thr, wit)
+        if found == 0:
+            return True
+        if found == 1:
+            return False
+        return _lb_pass(field, res, ox, oy, ax, ay, bx, by, d_th) == 1
+    lbp = _lb_pass(field, res, ox, oy, ax, ay, bx, by, d_th)
+    if lbp != 0:
+        return lbp == 1
+    if not inside:
         return False
     if not thr > 0.0:
         return True  # no distance is below thr <= 0
-    cap = thr + _margin(occ, res, ox, oy)
-    # the band scan of geometry.segment_clearance with cap = thr + margin
+    return _band(occ, res, ox, oy, ax, ay, bx, by, thr, wit) == 0
+
+
+@njit
+def _band(occ, res, ox, oy, ax, ay, bx, by, thr, wit):
+    """The band scan of geometry.segment_clearance with cap = thr + ``_margin``, stopping at the
+    first blocked square nearer than thr (it becomes the witness ``wit``): 0 when there is none,
+    1 when it is nearer than thr - mu, 2 when between. Slices along the major axis u, each
+    spanning the segment's v-extent over that slice grown by cap. Its arithmetic differs from
+    segment_clearance's in rounding only (~1e-16 of the coordinates), which cap's margin mu
+    dwarfs: every square nearer than thr is still visited.
+
+    A blocked square whose distance to the segment's *line*, |n . (centre - a)| - res/2 (|n_x| +
+    |n_y|) with n the unit normal, is >= thr + ``_fine`` is skipped: ``_fine`` exceeds the
+    rounding of that formula and of segment_box_dist together, so its computed distance would
+    be >= thr as well."""
+    rows, cols = occ.shape
+    mu = _margin(occ, res, ox, oy)
+    fine = _fine(occ, res, ox, oy)
+    cap = thr + fine
+    inv = 1.0 / res
     transposed = abs(by - ay) > abs(bx - ax)
     if transposed:
         au, av, bu, bv, ou, ov = ay, ax, by, bx, oy, ox
@@ -115,41 +167,44 @@ def _segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit):
         nu, nv = cols, rows
     umin = min(au, bu)
     umax = max(au, bu)
-    i0 = max(0, int(math.floor((umin - cap - ou) / res)))
-    i1 = min(nu - 1, int(math.floor((umax + cap - ou) / res)))
+    i0 = max(0, int(math.floor((umin - cap - ou) * inv)))
+    i1 = min(nu - 1, int(math.floor((umax + cap - ou) * inv)))
     du = bu - au
+    slope = 0.0 if du == 0.0 else (bv - av) / du
+    length = math.hypot(bx - ax, by - ay)
+    hu = 0.0
+    hv = 0.0
+    if length > 0.0:
+        hu = -(bv - av) / length  # unit normal in the (u, v) frame
+        hv = (bu - au) / length
+    reach = thr + 0.5 * res * (abs(hu) + abs(hv)) + fine
+    if length == 0.0:
+        reach = math.inf
+    base = hu * (ou + 0.5 * res - au) + hv * (ov + 0.5 * res - av)
+    su = hu * res
+    sv = hv * res
     for i in range(i0, i1 + 1):
         s0 = max(ou + i * res - cap, umin)
         s1 = min(ou + (i + 1) * res + cap, umax)
         if s0 > s1:
             continue
-        if du == 0.0:
-            va = av
-            vb = bv
-        else:
-            va = av + (s0 - au) / du * (bv - av)
-            vb = av + (s1 - au) / du * (bv - av)
-        vlo = min(va, vb) - cap
-        vhi = max(va, vb) + cap
-        j0 = max(0, int(math.floor((vlo - ov) / res)))
-        j1 = min(nv - 1, int(math.floor((vhi - ov) / res)))
+        va = av + (s0 - au) * slope
+        vb = av + (s1 - au) * slope
+        j0 = max(0, int(math.floor((min(va, vb) - cap - ov) * inv)))
+        j1 = min(nv - 1, int(math.floor((max(va, vb) + cap - ov) * inv)))
+        bi = base + su * i
         for j in range(j0, j1 + 1):
-            if transposed:
-                blocked = occ[i, j] != 0
-                c = j
-                r = i
-            else:
-                blocked = occ[j, i] != 0
-                c = i
-                r = j
-            if blocked:
+            blocked = occ[i, j] != 0 if transposed else occ[j, i] != 0
+            if blocked and abs(bi + sv * j) < reach:
+                c = j if transposed else i
+                r = i if transposed else j
                 d = segment_box_dist(ax, ay, bx, by, ox + c * res, oy + r * res,
                                      ox + (c + 1) * res, oy + (r + 1) * res)
                 if d < thr:
                     wit[0] = c
                     wit[1] = r
-                    return False
-    return True
+                    return 1 if d < thr - mu else 2
+    return 0
 
 
 @njit
@@ -171,173 +226,182 @@ def _probe_fails(field, res, ox, oy, ax, ay, bx, by, d_th, wc, wr):
 
 @njit
 def _seen(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit):
-    """``geometry.segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th)``: False at once
-    when the witness ``wit`` = [col, row] (-1: none) is nearer than d_th - tol (its exact test
-    fails) and one sample of its lower-bound pass fails; else ``_segment_clear``."""
+    """``geometry.segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th)``, trying the
+    witness ``wit`` = [col, row] (-1: none) before any scan (``_seen_near``)."""
+    return _seen_near(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit, -1, -1)
+
+
+@njit
+def _seen_near(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit, gc, gr):
+    """``_seen`` that also tries the blocked cells of the 3x3 block around cell (gc, gr) (none
+    when gc < 0) as witnesses before scanning: a shortcut past a path's corner usually fails on a
+    square next to it.
+
+    A witness nearer than rad = d_th - tol - mu (``_near``) settles the answer alone; one nearer
+    than d_th - tol needs a failing sample of the lower-bound pass too (``_probe_fails``)."""
+    thr = d_th - 1e-9
+    rad = thr - _margin(occ, res, ox, oy)
+    length = math.hypot(bx - ax, by - ay)
+    if not length > 0.0:
+        return _segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit)
+    # the line-distance bound of ``_band`` skips squares that cannot be nearer than thr
+    hx = -(by - ay) / length
+    hy = (bx - ax) / length
+    reach = thr + 0.5 * res * (abs(hx) + abs(hy)) + _fine(occ, res, ox, oy)
     wc = wit[0]
     wr = wit[1]
-    if wc >= 0 and _witness_dist(ax, ay, bx, by, wc, wr, res, ox, oy) < d_th - 1e-9:
-        if _probe_fails(field, res, ox, oy, ax, ay, bx, by, d_th, wc, wr):
+    if wc >= 0 and abs(hx * (ox + (wc + 0.5) * res - ax) + hy * (oy + (wr + 0.5) * res - ay)) < reach:
+        d = _witness_dist(ax, ay, bx, by, wc, wr, res, ox, oy)
+        if d < rad or (d < thr and _probe_fails(field, res, ox, oy, ax, ay, bx, by, d_th, wc, wr)):
             return False
+    if gc >= 0:
+        rows, cols = occ.shape
+        for r in range(max(gr - 1, 0), min(gr + 2, rows)):
+            for c in range(max(gc - 1, 0), min(gc + 2, cols)):
+                if (occ[r, c] != 0
+                        and abs(hx * (ox + (c + 0.5) * res - ax) + hy * (oy + (r + 0.5) * res - ay)) < reach
+                        and _witness_dist(ax, ay, bx, by, c, r, res, ox, oy) < rad):
+                    wit[0] = c
+                    wit[1] = r
+                    return False
     return _segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit)
 
 
 @njit
-def _chord(px, py, cx, cy, x0, y0, x1, y1):
-    """Liang-Barsky: the parameters (t0, t1) of segment p-c inside the box; t0 > t1 if it misses."""
-    t0 = 0.0
-    t1 = 1.0
-    dx = cx - px
-    dy = cy - py
-    for k in range(4):
-        if k == 0:
-            pp, q = -dx, px - x0
-        elif k == 1:
-            pp, q = dx, x1 - px
-        elif k == 2:
-            pp, q = -dy, py - y0
-        else:
-            pp, q = dy, y1 - py
-        if pp == 0.0:
-            if q < 0.0:
-                return 1.0, 0.0
-        else:
-            r = q / pp
-            if pp < 0.0:
-                if r > t1:
-                    return 1.0, 0.0
-                if r > t0:
-                    t0 = r
-            else:
-                if r < t0:
-                    return 1.0, 0.0
-                if r < t1:
-                    t1 = r
-    return t0, t1
+def _box_run(occ, c, r, horizontal, reach):
+    """The run of blocked cells through blocked cell (c, r) along its row (``horizontal``) or
+    column, at most ``reach`` cells each way: (c0, r0, c1, r1), inclusive."""
+    rows, cols = occ.shape
+    c0 = c
+    c1 = c
+    r0 = r
+    r1 = r
+    if horizontal:
+        while c0 > 0 and c - c0 < reach and occ[r, c0 - 1] != 0:
+            c0 -= 1
+        while c1 < cols - 1 and c1 - c < reach and occ[r, c1 + 1] != 0:
+            c1 += 1
+    else:
+        while r0 > 0 and r - r0 < reach and occ[r0 - 1, c] != 0:
+            r0 -= 1
+        while r1 < rows - 1 and r1 - r < reach and occ[r1 + 1, c] != 0:
+            r1 += 1
+    return c0, r0, c1, r1
 
 
 @njit
-def _segments_dist(ax, ay, bx, by, cx, cy, dx, dy):
-    """Distance between segments a-b and c-d (0 when they cross)."""
-    d1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-    d2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
-    d3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
-    d4 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
-    if ((d1 > 0.0) != (d2 > 0.0)) and ((d3 > 0.0) != (d4 > 0.0)):
-        return 0.0
-    return min(min(point_segment_dist(ax, ay, cx, cy, dx, dy), point_segment_dist(bx, by, cx, cy, dx, dy)),
-               min(point_segment_dist(cx, cy, ax, ay, bx, by), point_segment_dist(dx, dy, ax, ay, bx, by)))
+def _box_dist(ax, ay, bx, by, c0, r0, c1, r1, res, ox, oy):
+    return segment_box_dist(ax, ay, bx, by, ox + c0 * res, oy + r0 * res, ox + (c1 + 1) * res, oy + (r1 + 1) * res)
 
 
 @njit
-def _deep_pair(px, py, ax, ay, bx, by, x0, y0, x1, y1, need):
-    """Segments P-a and P-b both cross box (x0, y0, x1, y1), and the segment joining their entry
-    points stays >= ``need`` from the one joining their exit points."""
-    s0, s1 = _chord(px, py, ax, ay, x0, y0, x1, y1)
-    if s0 > s1:
-        return False
-    u0, u1 = _chord(px, py, bx, by, x0, y0, x1, y1)
-    if u0 > u1:
-        return False
-    return _segments_dist(px + s0 * (ax - px), py + s0 * (ay - py), px + u0 * (bx - px), py + u0 * (by - py),
-                          px + s1 * (ax - px), py + s1 * (ay - py), px + u1 * (bx - px), py + u1 * (by - py)) >= need
+def _last_candidate(step, length):
+    """The largest k with k * step < length - 1e-12 (the candidate loop's own test); -1 if none."""
+    if not 0.0 < length - 1e-12:
+        return -1
+    k = int(math.floor((length - 1e-12) / step))
+    while k > 0 and not k * step < length - 1e-12:
+        k -= 1
+    while (k + 1) * step < length - 1e-12:
+        k += 1
+    return k
+
+
+@njit
+def _all_fail(occ, res, ox, oy, px, py, qx, qy, nx, ny, lx, ly, rad):
+    """True only when a convex blocked box lies within ``rad`` of both P-N and P-L (L = the last
+    candidate): a cell of the 3x3 block around Q, or the run of blocked cells through it along its
+    row or column. Then every candidate is within rad of it (convexity, see
+    ``_first_clear_candidate``) and none is clear. False means: not shown."""
+    rows, cols = occ.shape
+    gc = int(math.floor((qx - ox) / res))
+    gr = int(math.floor((qy - oy) / res))
+    for r in range(max(gr - 1, 0), min(gr + 2, rows)):
+        for c in range(max(gc - 1, 0), min(gc + 2, cols)):
+            if occ[r, c] == 0 or not _witness_dist(px, py, lx, ly, c, r, res, ox, oy) < rad:
+                continue
+            if _witness_dist(px, py, nx, ny, c, r, res, ox, oy) < rad:
+                return True
+            for horizontal in (True, False):
+                c0, r0, c1, r1 = _box_run(occ, c, r, horizontal, 64)
+                if _box_dist(px, py, nx, ny, c0, r0, c1, r1, res, ox, oy) < rad:
+                    return True
+    return False
 
 
 @njit
 def _first_clear_candidate(occ, field, res, ox, oy, px, py, qx, qy, nx, ny, step, d_th, wit):
     """``geometry.first_clear_candidate`` with its tests through ``_seen``, and runs of candidates
-    c_k settled by one witness square W at a time (c_k is exact to ~1e-16 of the coordinates,
-    ``_margin`` = mu dwarfs that). Both rules rest on convexity: if segments P-c_a and P-c_b meet
-    a convex set, a path between those meeting points inside the set and inside triangle
-    P c_a c_b crosses P-c for every c between c_a and c_b.
+    c_k settled at once by one blocked witness square W (c_k is exact to ~1e-16 of the
+    coordinates; ``_margin`` = mu dwarfs that).
 
-    * Near run: W grown by r = d_th - tol - mu is convex, so if P-c_a and P-c_b come within r of W
-      so does every P-c_k between: segment_box_dist(W) < d_th - tol, segment_clear's exact test
-      fails, and one failing sample of its lower-bound pass (``_probe_fails``) settles c_k.
-    * Deep run (W blocked with field[W] < d_th - tol): if P-c_a and P-c_b cross W shrunk by 2 mu,
-      and the segment joining their entry points stays >= res/2 + mu from the one joining their
-      exit points, every P-c_k between crosses W shrunk by mu along a chord longer than its
-      sample spacing (<= res/2): one sample lies in W, its lower bound is <= field[W] < d_th -
-      tol, and the exact test fails (distance 0). So c_k is not clear, with no work at all."""
+    Why a witness alone settles a candidate: if W lies within rad = d_th - tol - mu of segment
+    P-c at some point x, the sample of segment_clear's lower-bound pass nearest x is within
+    ``half`` of x (samples are 2 * half apart), so its true clearance D is below rad + half. The
+    field is the exact clearance of cell centres and D is 1-Lipschitz, so that sample's bound
+    field - |p - centre| - half <= D - half < d_th - tol: the pass fails. Its exact test fails
+    on W too. So P-c is not clear.
+
+    Why runs: W grown by rad is convex. If P-c_a and P-c_b both meet it (at x_a, x_b), the
+    segment x_a-x_b lies inside it and inside triangle P c_a c_b, and P-c crosses it for every c
+    between c_a and c_b. So every c_k from the first candidate within rad of W to the last one
+    (found by doubling and bisection on the same distance) is not clear, and the same holds for
+    any convex union of blocked squares (``_all_fail``, tried first)."""
     length = math.hypot(qx - nx, qy - ny)
     if length == 0.0:
+        return -1
+    kl = _last_candidate(step, length)
+    if kl < 0:
         return -1
     ux = (qx - nx) / length
     uy = (qy - ny) / length
     mu = _margin(occ, res, ox, oy)
-    thr = d_th - 1e-9
-    rad = thr - mu
-    need = 0.5 * res * (1.0 + 1e-9) + 2.0 * mu
-    cover = -1  # candidates k <= cover are within rad of witness (cwc, cwr)
-    cwc = -1
-    cwr = -1
-    deep = -1  # candidates k <= deep are settled
+    rad = d_th - 1e-9 - mu
+    if rad > 0.0 and _all_fail(occ, res, ox, oy, px, py, qx, qy, nx, ny,
+                               nx + kl * step * ux, ny + kl * step * uy, rad):
+        return -1
+    gc = int(math.floor((qx - ox) / res))
+    gr = int(math.floor((qy - oy) / res))
     k = 0
-    while k * step < length - 1e-12:
-        if k <= deep:
-            k += 1
-            continue
+    while k <= kl:
         cx = nx + k * step * ux
         cy = ny + k * step * uy
-        if k <= cover and _probe_fails(field, res, ox, oy, px, py, cx, cy, d_th, cwc, cwr):
-            k += 1
-            continue
-        if _seen(occ, field, res, ox, oy, px, py, cx, cy, d_th, wit):
+        if _seen_near(occ, field, res, ox, oy, px, py, cx, cy, d_th, wit, gc, gr):
             return k
         wc = wit[0]
         wr = wit[1]
-        if wc < 0 or not rad > 0.0:
-            k += 1
-            continue
-        if field[wr, wc] < thr and 4.0 * mu < res:
-            x0 = ox + wc * res + 2.0 * mu
-            y0 = oy + wr * res + 2.0 * mu
-            x1 = ox + (wc + 1) * res - 2.0 * mu
-            y1 = oy + (wr + 1) * res - 2.0 * mu
-            lo = k
-            jump = 1
-            hi = k + 1
-            while True:
-                hi = k + jump
-                if not hi * step < length - 1e-12:
-                    break
-                if not _deep_pair(px, py, cx, cy, nx + hi * step * ux, ny + hi * step * uy, x0, y0, x1, y1, need):
-                    break
-                lo = hi
-                jump *= 2
-            while hi - lo > 1:
-                mid = (lo + hi) // 2
-                if _deep_pair(px, py, cx, cy, nx + mid * step * ux, ny + mid * step * uy, x0, y0, x1, y1, need):
-                    lo = mid
-                else:
-                    hi = mid
-            if lo > k:
-                deep = lo
-                k += 1
-                continue
-        if k >= cover and _witness_dist(px, py, cx, cy, wc, wr, res, ox, oy) < rad:
-            lo = k
-            jump = 1
-            hi = k + 1
-            while True:
-                hi = k + jump
-                if not hi * step < length - 1e-12:
-                    break
-                if not _witness_dist(px, py, nx + hi * step * ux, ny + hi * step * uy, wc, wr, res, ox, oy) < rad:
-                    break
-                lo = hi
-                jump *= 2
-            while hi - lo > 1:
-                mid = (lo + hi) // 2
-                if _witness_dist(px, py, nx + mid * step * ux, ny + mid * step * uy, wc, wr, res, ox, oy) < rad:
-                    lo = mid
-                else:
-                    hi = mid
-            cover = lo
-            cwc = wc
-            cwr = wr
+        if wc >= 0 and rad > 0.0 and _witness_dist(px, py, cx, cy, wc, wr, res, ox, oy) < rad:
+            k = _run_end(px, py, nx, ny, ux, uy, step, k, kl, wc, wr, wc, wr, res, ox, oy, rad)
         k += 1
     return -1
+
+
+@njit
+def _run_end(px, py, nx, ny, ux, uy, step, k, kl, c0, r0, c1, r1, res, ox, oy, rad):
+    """The last index of the run of candidates from k (within rad of the box of cells c0..c1 x
+    r0..r1; k itself is) up to kl: the indices within rad of a convex box form one interval, so
+    a search from the kl end - runs there usually end just before the clear candidate, near Q -
+    by doubling steps, then bisection, finds it."""
+    if k >= kl or _box_dist(px, py, nx + kl * step * ux, ny + kl * step * uy, c0, r0, c1, r1, res, ox, oy) < rad:
+        return kl
+    hi = kl  # known: not within rad
+    gap = 1
+    while True:
+        lo = hi - gap
+        if lo <= k:
+            lo = k
+            break
+        if _box_dist(px, py, nx + lo * step * ux, ny + lo * step * uy, c0, r0, c1, r1, res, ox, oy) < rad:
+            break
+        hi = lo
+        gap *= 2
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if _box_dist(px, py, nx + mid * step * ux, ny + mid * step * uy, c0, r0, c1, r1, res, ox, oy) < rad:
+            lo = mid
+        else:
+            hi = mid
+    return lo
 
 
 @njit
@@ -359,7 +423,12 @@ def redundant_deletion(occ, field, res, ox, oy, pts, d_th):
         cx = pts[i + 1, 0]
         cy = pts[i + 1, 1]
         cross = (pts[i, 0] - ax) * (cy - ay) - (pts[i, 1] - ay) * (cx - ax)
-        if cross == 0.0 or _seen(occ, field, res, ox, oy, ax, ay, cx, cy, d_th, wit):
+        if cross == 0.0:
+            continue
+        # a shortcut past corner B usually fails on a square next to B
+        gc = int(math.floor((pts[i, 0] - ox) / res))
+        gr = int(math.floor((pts[i, 1] - oy) / res))
+        if _seen_near(occ, field, res, ox, oy, ax, ay, cx, cy, d_th, wit, gc, gr):
             continue
         keep[nk] = i
         nk += 1
