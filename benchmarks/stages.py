@@ -71,6 +71,7 @@ def run(quick: bool, out: dict) -> list[Table]:
     from eadfa_cli.config import load_scenario
 
     runs = 5
+    tiny_runs = 50  # the paper maps plan in ~0.1 ms: more runs for a stable median
     default = load_scenario()[0]
     cfg, robot = default.global_planner, default.robot
     cols = [("map", "map", "s"), ("stage", "stage", "s"), ("median_s", "median ms", "ms"),
@@ -78,11 +79,12 @@ def run(quick: bool, out: dict) -> list[Table]:
             ("length", "length m", "f")]
     table = Table("Three stages vs A* on the same plan() call (ratio = stage median / A* median)", cols)
     for label, grid, start, goal in worlds(quick):
-        bench_world(label, grid, start, goal, cfg, robot, table, runs)
+        bench_world(label, grid, start, goal, cfg, robot, table, tiny_runs if label in PAPER else runs)
     table.notes += [
         f"Chain: {' → '.join(cfg.optimizers)} (default config), d_th rule '{cfg.threshold}', "
         f"robot safety distance {robot.safety_distance} m; Moving AI / generated maps at 1 m per cell.",
-        f"{runs} timed plan() calls after 1 warm-up; the clearance field is computed once outside.",
+        f"{runs} timed plan() calls after 1 warm-up ({tiny_runs} on the paper maps, which plan in ~0.1 ms); "
+        "the clearance field is computed once outside.",
         "Sum ratio ≤ 1 means the three stages cost no more than the A* search itself.",
         "Stages run as whole-path kernels (eadfa_cli/kernels/stages.py), bit-identical to the former "
         "Python loops; the tiny paper maps are dominated by 3 plugin calls + kernel dispatch.",

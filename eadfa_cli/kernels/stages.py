@@ -171,15 +171,16 @@ def _band(occ, res, ox, oy, ax, ay, bx, by, thr, wit):
     i1 = min(nu - 1, int(math.floor((umax + cap - ou) * inv)))
     du = bu - au
     slope = 0.0 if du == 0.0 else (bv - av) / du
-    length = math.hypot(bx - ax, by - ay)
+    dv = bv - av
+    length = math.sqrt(du * du + dv * dv)
     hu = 0.0
     hv = 0.0
+    reach = math.inf
     if length > 0.0:
-        hu = -(bv - av) / length  # unit normal in the (u, v) frame
-        hv = (bu - au) / length
-    reach = thr + 0.5 * res * (abs(hu) + abs(hv)) + fine
-    if length == 0.0:
-        reach = math.inf
+        il = 1.0 / length
+        hu = -dv * il  # unit normal in the (u, v) frame
+        hv = du * il
+        reach = thr + 0.5 * res * (abs(hu) + abs(hv)) + fine
     base = hu * (ou + 0.5 * res - au) + hv * (ov + 0.5 * res - av)
     su = hu * res
     sv = hv * res
@@ -323,7 +324,7 @@ def _all_fail(occ, res, ox, oy, px, py, qx, qy, nx, ny, lx, ly, rad):
             if _witness_dist(px, py, nx, ny, c, r, res, ox, oy) < rad:
                 return True
             for horizontal in (True, False):
-                c0, r0, c1, r1 = _box_run(occ, c, r, horizontal, 64)
+                c0, r0, c1, r1 = _box_run(occ, c, r, horizontal, 8)
                 if _box_dist(px, py, nx, ny, c0, r0, c1, r1, res, ox, oy) < rad:
                     return True
     return False

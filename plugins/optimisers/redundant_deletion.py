@@ -7,20 +7,20 @@ import numpy as np
 from eadfa_cli.plugin_api import GlobalOptimizer, OptimiseContext
 from eadfa_cli.registry import register
 
-_loaded = False
+_KERNEL = None
 
 
 def _kernel():
-    """``kernels.stages.redundant_deletion``; the first call in a process also loads its cached
-    machine code (tens of ms) with a tiny problem."""
-    global _loaded
-    from eadfa_cli.kernels.stages import redundant_deletion
+    """``kernels.stages.redundant_deletion``; the first call in a process also loads its cached machine code
+    (tens of ms) with a tiny problem."""
+    global _KERNEL
+    if _KERNEL is None:
+        from eadfa_cli.kernels.stages import redundant_deletion
 
-    if not _loaded:
         pts = np.array([[0.5, 0.5], [1.5, 0.5], [1.5, 1.5]])
         redundant_deletion(np.zeros((2, 2), np.uint8), np.full((2, 2), 0.5), 1.0, 0.0, 0.0, pts, 0.1)
-        _loaded = True
-    return redundant_deletion
+        _KERNEL = redundant_deletion
+    return _KERNEL
 
 
 @register("optimizer", "redundant-deletion")
@@ -36,5 +36,5 @@ class RedundantDeletion(GlobalOptimizer):
         # B is redundant when A, B, C are collinear or A sees C at d_th (ctx.segment_clear)
         g = ctx.grid
         pts = np.ascontiguousarray(points, dtype=np.float64)
-        return _kernel()(g.occ, ctx.field, float(g.res), float(g.origin[0]), float(g.origin[1]), pts,
-                         float(ctx.d_th))
+        return (_KERNEL or _kernel())(g.occ, ctx.field, float(g.res), float(g.origin[0]), float(g.origin[1]),
+                                      pts, float(ctx.d_th))

@@ -17,20 +17,20 @@ class RelaxParams(BaseModel):
     step: float = param(0.1, "candidate spacing along a segment, in cells (x resolution)", "cells", gt=0, le=10)
 
 
-_loaded = False
+_KERNEL = None
 
 
 def _kernel():
     """``kernels.stages.relax``; the first call in a process also loads its cached machine code
     (tens of ms) with a tiny problem."""
-    global _loaded
-    from eadfa_cli.kernels.stages import relax
+    global _KERNEL
+    if _KERNEL is None:
+        from eadfa_cli.kernels.stages import relax
 
-    if not _loaded:
         pts = np.array([[0.5, 0.5], [1.5, 0.5], [1.5, 1.5]])
         relax(np.zeros((2, 2), np.uint8), np.full((2, 2), 0.5), 1.0, 0.0, 0.0, pts, 0.1, 0.1, False)
-        _loaded = True
-    return relax
+        _KERNEL = relax
+    return _KERNEL
 
 
 @register("optimizer", "relax")
@@ -50,5 +50,6 @@ class Relaxation(GlobalOptimizer):
         pts = np.ascontiguousarray(points, dtype=np.float64)
         if len(pts) <= 2:
             return pts.copy()
-        return _kernel()(g.occ, ctx.field, float(g.res), float(g.origin[0]), float(g.origin[1]), pts,
-                         float(self.params.step * g.res), float(ctx.d_th), self.params.direction == "reverse")
+        return (_KERNEL or _kernel())(g.occ, ctx.field, float(g.res), float(g.origin[0]), float(g.origin[1]),
+                                      pts, float(self.params.step * g.res), float(ctx.d_th),
+                                      self.params.direction == "reverse")
