@@ -74,7 +74,7 @@ def _scaling(sweep: str, runs: int | None, repeats: int, tmp: str, ceiling: Timi
     n_runs = {}
     for i in range(repeats):
         for jobs in (1, 2):
-            d = str(Path(tmp) / f"{sweep}-j{jobs}-{i}")  # fresh out dir each time (no --resume skipping)
+            d = str(Path(tmp) / f"{sweep}-r{runs}-j{jobs}-{i}")  # fresh out dir each time (no --resume skipping)
             times[jobs].append(_time(_cmd(runs, jobs, d, sweep)))
             n_runs[jobs] = _count_runs(d)
     t1, t2 = Timing(times[1]), Timing(times[2])
@@ -96,8 +96,40 @@ def _scaling(sweep: str, runs: int | None, repeats: int, tmp: str, ceiling: Timi
         f"{ceiling.median:.2f}× (min {ceiling.lo:.2f}, max {ceiling.hi:.2f}) faster than one after the other "
         f"(5 repeats); this sweep reached {t1.median / t2.median / ceiling.median:.0%} of that.",
     ]
-    return table, {"runs_per_cell": runs, "repeats": repeats, "jobs1_s": times[1], "jobs2_s": times[2],
-                   "ratio_jobs1_over_jobs2": t1.median / t2.median}
+    return table, {"runs_per_cell": runs, "repeats": repeats, "n": n_runs[1], "jobs1_s": times[1],
+                   "jobs2_s": times[2], "ratio_jobs1_over_jobs2": t1.median / t2.median}
+
+
+def _decompose(small: dict, big: dict) -> Table:
+    """Two sizes of one sweep give, per job count, T = F + N * w: the start-up F that does not
+    parallelise and the cost w of one more simulation (medians, two-point fit)."""
+    import statistics
+
+    cols = [("jobs", "--jobs", "s"), ("fixed", "start-up F s", "f2s"), ("per_run", "ms per extra simulation", "ms"),
+            ("marginal", "marginal speed-up (w1 / w)", "x"), ("bound", "whole-process bound at N", "s")]
+    table = Table(f"Sweep scaling, decomposed: T = F + N·w from {SWEEP} at {small['n']} and {big['n']} simulations",
+                  cols)
+    fit = {}
+    for jobs in (1, 2):
+        ta = statistics.median(small[f"jobs{jobs}_s"])
+        tb = statistics.median(big[f"jobs{jobs}_s"])
+        w = (tb - ta) / (big["n"] - small["n"])
+        fit[jobs] = (ta - small["n"] * w, w)
+    f1, w1 = fit[1]
+    for jobs in (1, 2):
+        f, w = fit[jobs]
+        n = small["n"]
+        bound = "" if jobs == 1 else (f"{(f1 + n * w1) / (f + n * w):.2f}× at N = {n}; "
+                                      f"{(f1 + 4 * n * w1) / (f + 4 * n * w):.2f}× at N = {4 * n}")
+        table.rows.append({"jobs": str(jobs), "fixed": f, "per_run": w, "marginal": w1 / w, "bound": bound})
+    table.notes += [
+        "F includes Python start-up, imports (numpy, numba, scipy, pydantic, typer) and loading the cached kernels "
+        "(in the jobs-2 fork server, before any worker runs); w is the cost of one more simulation once warm.",
+        f"The whole-process speed-up is (F1 + N·w1) / (F2 + N·w2): with F ≈ {f1:.1f} s it cannot exceed "
+        f"{(f1 + small['n'] * w1) / (fit[2][0] + small['n'] * w1 / 2):.2f}× at N = {small['n']} even if w halved "
+        "exactly.",
+    ]
+    return table
 
 
 def run(quick: bool, out: dict) -> list[Table]:
@@ -109,12 +141,16 @@ def run(quick: bool, out: dict) -> list[Table]:
     with tempfile.TemporaryDirectory(prefix="eadfa-bench-sweep-") as tmp:
         _time(_cmd(1, 1, str(Path(tmp) / "warmup")))  # fills the numba cache, page cache, .pyc
         ceiling = Timing(_ceiling(5))
-        fixed = (f"Cores usable by this process: {usable}. Every sweep process pays a fixed ~1.6 s (imports and "
-                 "loading the cached kernels, in the jobs-2 fork server before any worker starts) that does not "
-                 "parallelise.")
+        fixed = (f"Cores usable by this process: {usable}. Each sweep process first pays a start-up that does not "
+                 "parallelise (imports, loading the cached kernels; in the jobs-2 fork server before any worker "
+                 "starts): see the decomposed table.")
         t5, r5 = _scaling(SWEEP, 5 if quick else None, repeats, tmp, ceiling, fixed)
         tables = [t5]
         res = {SWEEP: r5, "cpu_ceiling": ceiling.as_dict()}
+        if not quick:  # twice the runs: split each job count's time into start-up + per-run work
+            t5b, r5b = _scaling(SWEEP, 60, repeats, tmp, ceiling, fixed)
+            tables += [t5b, _decompose(r5, r5b)]
+            res[SWEEP + "-runs60"] = r5b
         if not quick:  # a sweep whose work outweighs the fixed cost
             tc, rc = _scaling("compare", None, repeats, tmp, ceiling, fixed)
             tables.append(tc)
