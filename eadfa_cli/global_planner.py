@@ -71,23 +71,15 @@ def check_endpoint(grid: Grid, point, what: str) -> tuple[int, int]:
 
 def path_stats(points: np.ndarray, grid: Grid, field: np.ndarray, time_s: float) -> PathStats:
     from .kernels.geometry import path_min_clearance
+    from .kernels.stages import path_shape
 
-    seg = np.diff(points, axis=0)
-    length = float(np.hypot(seg[:, 0], seg[:, 1]).sum()) if len(points) > 1 else 0.0
-    turning = 0.0
-    headings = [math.atan2(s[1], s[0]) for s in seg if s[0] != 0 or s[1] != 0]
-    for a, b in zip(headings, headings[1:]):
-        turning += abs((b - a + math.pi) % (2 * math.pi) - math.pi)
+    pts = np.ascontiguousarray(points, dtype=np.float64)
+    seg = np.diff(pts, axis=0)
+    length = float(np.hypot(seg[:, 0], seg[:, 1]).sum()) if len(pts) > 1 else 0.0
+    turning, cap = path_shape(pts, field, float(grid.res), float(grid.origin[0]), float(grid.origin[1]))
     # exact minimum, with the band capped by the clearance of the best-placed vertex
-    cap = math.inf
-    for p in points:
-        c, r = grid.world_to_cell(p[0], p[1])
-        if grid.inside(c, r):
-            cx, cy = grid.cell_centre(c, r)
-            cap = min(cap, field[r, c] + math.hypot(p[0] - cx, p[1] - cy))
     cap = (0.0 if cap == math.inf else cap) + 1e-9
-    clearance = float(path_min_clearance(grid.occ, grid.res, grid.origin[0], grid.origin[1],
-                                         np.ascontiguousarray(points, dtype=np.float64), cap))
+    clearance = float(path_min_clearance(grid.occ, grid.res, grid.origin[0], grid.origin[1], pts, cap))
     return PathStats(length=length, transition_points=max(len(points) - 2, 0),
                      turning_deg=math.degrees(turning), min_clearance=clearance, time_s=time_s)
 
@@ -97,6 +89,7 @@ def warm_kernels() -> None:
     stage times are warm compute times. Compile time is the benchmarks' business."""
     from .kernels.astar import astar_grid
     from .kernels.geometry import first_clear_candidate, path_min_clearance, segment_clear
+    from .kernels.stages import path_shape
 
     occ = np.zeros((2, 2), np.uint8)
     astar_grid(occ, 0, 3)
@@ -105,6 +98,7 @@ def warm_kernels() -> None:
     field = np.full((2, 2), 0.5)
     first_clear_candidate(occ, field, 1.0, 0.0, 0.0, 0.5, 0.5, 1.5, 1.5, 0.5, 1.5, 0.1, 0.1)
     segment_clear(occ, field, 1.0, 0.0, 0.0, 0.5, 0.5, 1.5, 1.5, 0.1)
+    path_shape(pts, field, 1.0, 0.0, 0.0)
 
 
 def astar_points(grid: Grid, start, goal) -> tuple[np.ndarray, int, float]:

@@ -815,6 +815,15 @@ def _load(out_dir: Path) -> tuple[SweepConfig, dict, list[dict]]:
     return sw, meta, _read_runs(runs_p)
 
 
+def _numba_version() -> str:
+    from importlib import metadata
+
+    try:
+        return metadata.version("numba")
+    except metadata.PackageNotFoundError:  # pragma: no cover - numba is a dependency
+        return "?"
+
+
 def write_report(out_dir: Path) -> Path:
     """Write ``out_dir/report.md`` and its PNG plots from ``sweep.json`` + ``runs.jsonl``; return the path."""
     from . import __version__
@@ -834,7 +843,6 @@ def write_report(out_dir: Path) -> Path:
 
     import matplotlib
     import numpy
-    import scipy
 
     lines = [f"# Sweep report: {sw.name}", ""]
     if sw.description:
@@ -857,7 +865,7 @@ def write_report(out_dir: Path) -> Path:
         ["eadfa version of the runs", ", ".join(versions) or "—"],
         ["run config hashes", f"{len(hashes)} distinct (per cell in the cells table)"],
         ["report written by", f"eadfa {__version__}, Python {platform.python_version()}, numpy {numpy.__version__}, "
-                              f"scipy {scipy.__version__}, matplotlib {matplotlib.__version__}"],
+                              f"numba {_numba_version()}, matplotlib {matplotlib.__version__}"],
     ])
     lines.append("")
     if len(records) < expected:

@@ -66,6 +66,29 @@ def test_clearance_field_matches_brute_force(seed):
     np.testing.assert_allclose(got, want, atol=1e-9)
 
 
+@pytest.mark.parametrize("seed", range(6))
+def test_clearance_field_equals_an_exact_edt_on_the_doubled_grid(seed):
+    # kernels/field.py against scipy's exact Euclidean transform of the edge-and-centre sites,
+    # bit for bit, on maps up to 60x60 including empty, full and one-row maps
+    ndimage = pytest.importorskip("scipy.ndimage")
+    rng = np.random.default_rng(700 + seed)
+    for i in range(40):
+        rows, cols = int(rng.integers(1, 60)), int(rng.integers(1, 60))
+        occ = (rng.random((rows, cols)) < rng.uniform(0, 0.7)).astype(np.uint8)
+        if i == 0:
+            occ[:] = 0
+        elif i == 1:
+            occ[:] = 1
+        res = float(rng.choice([1.0, 0.05, 0.3]))
+        pad = np.pad(occ != 0, 1, constant_values=True)
+        sites = np.zeros((2 * pad.shape[0] + 1, 2 * pad.shape[1] + 1), bool)
+        for dr in range(3):
+            for dc in range(3):
+                sites[dr:dr + 2 * pad.shape[0]:2, dc:dc + 2 * pad.shape[1]:2] |= pad
+        want = ndimage.distance_transform_edt(~sites)[1::2, 1::2][1:-1, 1:-1] * (0.5 * res)
+        assert np.array_equal(clearance_field(Grid(occ=occ, res=res)), want)
+
+
 def test_field_values_on_a_known_layout():
     occ = np.zeros((5, 5), np.uint8)
     occ[2, 2] = 1

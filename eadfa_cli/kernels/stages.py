@@ -491,3 +491,34 @@ def relax(occ, field, res, ox, oy, pts, step, d_th, reverse):
         res_pts[j, 0] = out[s, 0]
         res_pts[j, 1] = out[s, 1]
     return res_pts
+
+
+@njit
+def path_shape(pts, field, res, ox, oy):
+    """(turning, cap) for ``global_planner.path_stats``: the summed absolute heading change (rad)
+    between consecutive non-zero segments, and the least ``field[cell] + |p - centre|`` over the
+    points inside the grid (an upper bound of the path's clearance; inf if none). The same
+    arithmetic, in the same order, as the Python loops it replaces."""
+    n = pts.shape[0]
+    turning = 0.0
+    prev = 0.0
+    have = False
+    for k in range(n - 1):
+        sx = pts[k + 1, 0] - pts[k, 0]
+        sy = pts[k + 1, 1] - pts[k, 1]
+        if sx != 0.0 or sy != 0.0:
+            h = math.atan2(sy, sx)
+            if have:
+                turning += abs((h - prev + math.pi) % (2 * math.pi) - math.pi)
+            prev = h
+            have = True
+    rows, cols = field.shape
+    cap = math.inf
+    for k in range(n):
+        x = pts[k, 0]
+        y = pts[k, 1]
+        c = int(math.floor((x - ox) / res))
+        r = int(math.floor((y - oy) / res))
+        if 0 <= c < cols and 0 <= r < rows:
+            cap = min(cap, field[r, c] + math.hypot(x - (ox + (c + 0.5) * res), y - (oy + (r + 0.5) * res)))
+    return turning, cap
