@@ -84,12 +84,19 @@ def path_stats(points: np.ndarray, grid: Grid, field: np.ndarray, time_s: float)
                      turning_deg=math.degrees(turning), min_clearance=clearance, time_s=time_s)
 
 
+_WARM = False
+
+
 def warm_kernels() -> None:
-    """Load the cached machine code (~0.2-0.4 s on first call) before anything is timed, so
-    stage times are warm compute times. Compile time is the benchmarks' business."""
+    """Load the cached machine code of the planning kernels (~0.2-0.4 s, once per process)
+    before anything is timed, so stage times are warm compute times. Compile time is the
+    benchmarks' business."""
+    global _WARM
+    if _WARM:
+        return
     from .kernels.astar import astar_grid
     from .kernels.geometry import first_clear_candidate, path_min_clearance, segment_clear
-    from .kernels.stages import path_shape
+    from .kernels.stages import path_shape, redundant_deletion, relax
 
     occ = np.zeros((2, 2), np.uint8)
     astar_grid(occ, 0, 3)
@@ -99,6 +106,10 @@ def warm_kernels() -> None:
     first_clear_candidate(occ, field, 1.0, 0.0, 0.0, 0.5, 0.5, 1.5, 1.5, 0.5, 1.5, 0.1, 0.1)
     segment_clear(occ, field, 1.0, 0.0, 0.0, 0.5, 0.5, 1.5, 1.5, 0.1)
     path_shape(pts, field, 1.0, 0.0, 0.0)
+    corner = np.array([[0.5, 0.5], [1.5, 0.5], [1.5, 1.5]])
+    redundant_deletion(occ, field, 1.0, 0.0, 0.0, corner, 0.1)
+    relax(occ, field, 1.0, 0.0, 0.0, corner, 0.1, 0.1, False)
+    _WARM = True
 
 
 def astar_points(grid: Grid, start, goal) -> tuple[np.ndarray, int, float]:

@@ -23,6 +23,21 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from .types import Grid
 
+_KERNELS: dict[str, Any] = {}
+
+
+def kernel(path: str) -> Any:
+    """The numba kernel ``eadfa_cli.kernels.<path>`` (e.g. ``"stages.relax"``), imported on first
+    use and then looked up in a dict: plugin modules stay free of numba until they compute, and a
+    call costs no import statement."""
+    fn = _KERNELS.get(path)
+    if fn is None:
+        import importlib
+
+        module, _, name = path.rpartition(".")
+        fn = _KERNELS[path] = getattr(importlib.import_module(f"eadfa_cli.kernels.{module}"), name)
+    return fn
+
 
 def param(default: Any, description: str, unit: str = "", **kw: Any) -> Any:
     """A plugin parameter with its unit (shown by ``eadfa plugins``)."""

@@ -32,31 +32,37 @@ from .geometry import border_dist, segment_box_dist
 
 
 @njit
-def _lb_fails(field, res, ox, oy, ax, ay, bx, by, d_th, t_hint):
-    """True when the sample of ``geometry.segment_clear``'s lower-bound pass nearest to
-    parameter ``t_hint`` is inside the grid and below d_th - tol (same formula, same rounding).
-    False means: not proven."""
-    tol = 1e-9
-    rows, cols = field.shape
+def _lb_samples(res, ax, ay, bx, by):
+    """(n, half) of ``geometry.segment_clear``'s lower-bound pass: samples t = k / n, k = 0..n,
+    spaced at most res / 2 apart, and half their spacing."""
     length = math.hypot(bx - ax, by - ay)
     step = 0.5 * res
     n = max(1, int(math.ceil(length / step)))
-    half = 0.5 * length / n
-    j = int(math.floor(t_hint * n + 0.5))
-    j = min(max(j, 0), n)
-    t = j / n
+    return n, 0.5 * length / n
+
+
+@njit
+def _lb_at(field, res, ox, oy, ax, ay, bx, by, n, half, k):
+    """That pass's bound at sample k, ``field[cell] - |p - centre| - half`` (same formula, same
+    rounding); NaN when the sample lies outside the grid."""
+    rows, cols = field.shape
+    t = k / n
     px = ax + t * (bx - ax)
     py = ay + t * (by - ay)
     c = int(math.floor((px - ox) / res))
     r = int(math.floor((py - oy) / res))
     if c < 0 or r < 0 or c >= cols or r >= rows:
-        return False
-    if field[r, c] - half < d_th - tol:
-        return True  # lb = (field - hypot) - half <= field - half: rounding is monotone
-    cx = ox + (c + 0.5) * res
-    cy = oy + (r + 0.5) * res
-    lb = field[r, c] - math.hypot(px - cx, py - cy) - half
-    return lb < d_th - tol
+        return math.nan
+    return field[r, c] - math.hypot(px - (ox + (c + 0.5) * res), py - (oy + (r + 0.5) * res)) - half
+
+
+@njit
+def _lb_fails(field, res, ox, oy, ax, ay, bx, by, d_th, t_hint):
+    """True when the sample of the lower-bound pass nearest to parameter ``t_hint`` is inside
+    the grid and below d_th - tol. False means: not proven."""
+    n, half = _lb_samples(res, ax, ay, bx, by)
+    k = min(max(int(math.floor(t_hint * n + 0.5)), 0), n)
+    return _lb_at(field, res, ox, oy, ax, ay, bx, by, n, half, k) < d_th - 1e-9  # NaN: False
 
 
 @njit
@@ -77,27 +83,15 @@ def _fine(occ, res, ox, oy):
 
 @njit
 def _lb_pass(field, res, ox, oy, ax, ay, bx, by, d_th):
-    """``geometry.segment_clear``'s lower-bound pass verbatim: 1 when every sample's bound
-    ``field[cell] - |p - centre| - half`` is >= d_th - tol, 0 when one is below, -1 when a sample
-    lies outside the grid (segment_clear then answers False at once)."""
-    tol = 1e-9
-    rows, cols = field.shape
-    length = math.hypot(bx - ax, by - ay)
-    step = 0.5 * res
-    n = max(1, int(math.ceil(length / step)))
-    half = 0.5 * length / n
+    """``geometry.segment_clear``'s lower-bound pass: 1 when every sample's bound is >= d_th -
+    tol, 0 when one is below, -1 when a sample lies outside the grid (segment_clear then answers
+    False at once), checking the samples in order as it does."""
+    n, half = _lb_samples(res, ax, ay, bx, by)
     for k in range(n + 1):
-        t = k / n
-        px = ax + t * (bx - ax)
-        py = ay + t * (by - ay)
-        c = int(math.floor((px - ox) / res))
-        r = int(math.floor((py - oy) / res))
-        if c < 0 or r < 0 or c >= cols or r >= rows:
+        lb = _lb_at(field, res, ox, oy, ax, ay, bx, by, n, half, k)
+        if lb != lb:
             return -1
-        cx = ox + (c + 0.5) * res
-        cy = oy + (r + 0.5) * res
-        lb = field[r, c] - math.hypot(px - cx, py - cy) - half
-        if lb < d_th - tol:
+        if lb < d_th - 1e-9:
             return 0
     return 1
 

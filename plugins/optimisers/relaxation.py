@@ -7,7 +7,7 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict
 
-from eadfa_cli.plugin_api import GlobalOptimizer, OptimiseContext, param
+from eadfa_cli.plugin_api import GlobalOptimizer, OptimiseContext, kernel, param
 from eadfa_cli.registry import register
 
 
@@ -17,30 +17,10 @@ class RelaxParams(BaseModel):
     step: float = param(0.1, "candidate spacing along a segment, in cells (x resolution)", "cells", gt=0, le=10)
 
 
-_KERNEL = None
-
-
-def _kernel():
-    """``kernels.stages.relax``; the first call in a process also loads its cached machine code
-    (tens of ms) with a tiny problem."""
-    global _KERNEL
-    if _KERNEL is None:
-        from eadfa_cli.kernels.stages import relax
-
-        pts = np.array([[0.5, 0.5], [1.5, 0.5], [1.5, 1.5]])
-        relax(np.zeros((2, 2), np.uint8), np.full((2, 2), 0.5), 1.0, 0.0, 0.0, pts, 0.1, 0.1, False)
-        _KERNEL = relax
-    return _KERNEL
-
-
 @register("optimizer", "relax")
 class Relaxation(GlobalOptimizer):
     summary = "paper stages 2/3: slide each point toward the next while the previous point still sees it"
     Params = RelaxParams
-
-    def __init__(self, params=None):
-        super().__init__(params)
-        _kernel()  # load the kernel here, not inside the timed optimise() of plan()'s stages
 
     def optimise(self, points: np.ndarray, ctx: OptimiseContext) -> np.ndarray:
         # the loop runs in one kernel: for each interior Q_i, with P the previous output point and
@@ -50,6 +30,6 @@ class Relaxation(GlobalOptimizer):
         pts = np.ascontiguousarray(points, dtype=np.float64)
         if len(pts) <= 2:
             return pts.copy()
-        return (_KERNEL or _kernel())(g.occ, ctx.field, float(g.res), float(g.origin[0]), float(g.origin[1]),
-                                      pts, float(self.params.step * g.res), float(ctx.d_th),
-                                      self.params.direction == "reverse")
+        relax = kernel("stages.relax")
+        return relax(g.occ, ctx.field, float(g.res), float(g.origin[0]), float(g.origin[1]), pts,
+                     float(self.params.step * g.res), float(ctx.d_th), self.params.direction == "reverse")
