@@ -101,10 +101,10 @@ def _segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit):
     """``geometry.segment_clear``, same answer. That is (lower-bound pass) or (exact test), the
     exact test being ``segment_clearance(cap=d_th+1, stop_below=d_th-tol) >= d_th - tol``: False
     iff an end point is nearer the border than thr = d_th - tol, or some blocked square it visits
-    has segment_box_dist < thr. Such a square is truly within thr + 1e-12 of the segment, so
-    ``_band`` (half-width thr + ``_margin``) finds one too, and segment_clearance visits every
-    square ``_band`` visits (its band is 1 m wider). On False the square found becomes the
-    witness ``wit``.
+    has segment_box_dist < thr. Such a square is truly within thr + ~1e-16 of the coordinates
+    of the segment, so ``_band`` (half-width thr + ``_fine``) finds one too, and
+    segment_clearance visits every square ``_band`` visits (its band is 1 m wider). On False the
+    square found becomes the witness ``wit``.
 
     Order: the lower-bound pass first, as in geometry.py, unless thr <= res (a band at most
     three cells wide) with both end points at least thr inside the map - then every sample of
@@ -136,12 +136,12 @@ def _segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit):
 
 @njit
 def _band(occ, res, ox, oy, ax, ay, bx, by, thr, wit):
-    """The band scan of geometry.segment_clearance with cap = thr + ``_margin``, stopping at the
+    """The band scan of geometry.segment_clearance with cap = thr + ``_fine``, stopping at the
     first blocked square nearer than thr (it becomes the witness ``wit``): 0 when there is none,
     1 when it is nearer than thr - mu, 2 when between. Slices along the major axis u, each
     spanning the segment's v-extent over that slice grown by cap. Its arithmetic differs from
-    segment_clearance's in rounding only (~1e-16 of the coordinates), which cap's margin mu
-    dwarfs: every square nearer than thr is still visited.
+    segment_clearance's in rounding only (~1e-16 of the coordinates), which ``_fine`` dwarfs:
+    every square nearer than thr is still visited.
 
     A blocked square whose distance to the segment's *line*, |n . (centre - a)| - res/2 (|n_x| +
     |n_y|) with n the unit normal, is >= thr + ``_fine`` is skipped: ``_fine`` exceeds the
@@ -203,8 +203,14 @@ def _band(occ, res, ox, oy, ax, ay, bx, by, thr, wit):
 
 
 @njit
+def _box_dist(ax, ay, bx, by, c0, r0, c1, r1, res, ox, oy):
+    """Distance from segment a-b to the box of cells c0..c1 x r0..r1 (inclusive)."""
+    return segment_box_dist(ax, ay, bx, by, ox + c0 * res, oy + r0 * res, ox + (c1 + 1) * res, oy + (r1 + 1) * res)
+
+
+@njit
 def _witness_dist(ax, ay, bx, by, wc, wr, res, ox, oy):
-    return segment_box_dist(ax, ay, bx, by, ox + wc * res, oy + wr * res, ox + (wc + 1) * res, oy + (wr + 1) * res)
+    return _box_dist(ax, ay, bx, by, wc, wr, wc, wr, res, ox, oy)
 
 
 @njit
@@ -232,8 +238,9 @@ def _seen_near(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit, gc, gr):
     when gc < 0) as witnesses before scanning: a shortcut past a path's corner usually fails on a
     square next to it.
 
-    A witness nearer than rad = d_th - tol - mu (``_near``) settles the answer alone; one nearer
-    than d_th - tol needs a failing sample of the lower-bound pass too (``_probe_fails``)."""
+    A witness nearer than rad = d_th - tol - mu settles the answer alone (see
+    ``_first_clear_candidate``); one nearer than d_th - tol needs a failing sample of the
+    lower-bound pass too (``_probe_fails``)."""
     thr = d_th - 1e-9
     rad = thr - _margin(occ, res, ox, oy)
     length = math.hypot(bx - ax, by - ay)
@@ -282,11 +289,6 @@ def _box_run(occ, c, r, horizontal, reach):
         while r1 < rows - 1 and r1 - r < reach and occ[r1 + 1, c] != 0:
             r1 += 1
     return c0, r0, c1, r1
-
-
-@njit
-def _box_dist(ax, ay, bx, by, c0, r0, c1, r1, res, ox, oy):
-    return segment_box_dist(ax, ay, bx, by, ox + c0 * res, oy + r0 * res, ox + (c1 + 1) * res, oy + (r1 + 1) * res)
 
 
 @njit
@@ -366,18 +368,18 @@ def _first_clear_candidate(occ, field, res, ox, oy, px, py, qx, qy, nx, ny, step
         wc = wit[0]
         wr = wit[1]
         if wc >= 0 and rad > 0.0 and _witness_dist(px, py, cx, cy, wc, wr, res, ox, oy) < rad:
-            k = _run_end(px, py, nx, ny, ux, uy, step, k, kl, wc, wr, wc, wr, res, ox, oy, rad)
+            k = _run_end(px, py, nx, ny, ux, uy, step, k, kl, wc, wr, res, ox, oy, rad)
         k += 1
     return -1
 
 
 @njit
-def _run_end(px, py, nx, ny, ux, uy, step, k, kl, c0, r0, c1, r1, res, ox, oy, rad):
-    """The last index of the run of candidates from k (within rad of the box of cells c0..c1 x
-    r0..r1; k itself is) up to kl: the indices within rad of a convex box form one interval, so
-    a search from the kl end - runs there usually end just before the clear candidate, near Q -
-    by doubling steps, then bisection, finds it."""
-    if k >= kl or _box_dist(px, py, nx + kl * step * ux, ny + kl * step * uy, c0, r0, c1, r1, res, ox, oy) < rad:
+def _run_end(px, py, nx, ny, ux, uy, step, k, kl, wc, wr, res, ox, oy, rad):
+    """The last index of the run of candidates from k (within rad of square (wc, wr); k itself
+    is) up to kl: the indices within rad of a convex set form one interval, so a search from the
+    kl end - runs usually end just before the clear candidate, near Q - by doubling steps, then
+    bisection, finds it."""
+    if k >= kl or _witness_dist(px, py, nx + kl * step * ux, ny + kl * step * uy, wc, wr, res, ox, oy) < rad:
         return kl
     hi = kl  # known: not within rad
     gap = 1
@@ -386,13 +388,13 @@ def _run_end(px, py, nx, ny, ux, uy, step, k, kl, c0, r0, c1, r1, res, ox, oy, r
         if lo <= k:
             lo = k
             break
-        if _box_dist(px, py, nx + lo * step * ux, ny + lo * step * uy, c0, r0, c1, r1, res, ox, oy) < rad:
+        if _witness_dist(px, py, nx + lo * step * ux, ny + lo * step * uy, wc, wr, res, ox, oy) < rad:
             break
         hi = lo
         gap *= 2
     while hi - lo > 1:
         mid = (lo + hi) // 2
-        if _box_dist(px, py, nx + mid * step * ux, ny + mid * step * uy, c0, r0, c1, r1, res, ox, oy) < rad:
+        if _witness_dist(px, py, nx + mid * step * ux, ny + mid * step * uy, wc, wr, res, ox, oy) < rad:
             lo = mid
         else:
             hi = mid
