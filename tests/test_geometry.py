@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 import reference as ref
@@ -109,3 +111,39 @@ def test_inflation_blocks_cells_within_radius():
     assert g.occ[4, 5] == 1 and g.occ[5, 5] == 1  # 0.5 m and 0.71 m from the square
     assert g.occ[4, 6] == 0  # 1.5 m away
     assert g.occ[0, 4] == 1 and g.occ[1, 4] == 0  # border: 0.5 m vs 1.5 m
+
+
+def py_path_shape(points, grid, field):
+    """path_stats' former Python loops: turning (rad) and the best vertex's clearance bound."""
+    seg = np.diff(points, axis=0)
+    headings = [math.atan2(s[1], s[0]) for s in seg if s[0] != 0 or s[1] != 0]
+    turning = 0.0
+    for a, b in zip(headings, headings[1:]):
+        turning += abs((b - a + math.pi) % (2 * math.pi) - math.pi)
+    cap = math.inf
+    for p in points:
+        c, r = grid.world_to_cell(p[0], p[1])
+        if grid.inside(c, r):
+            cx, cy = grid.cell_centre(c, r)
+            cap = min(cap, field[r, c] + math.hypot(p[0] - cx, p[1] - cy))
+    return turning, cap
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_path_shape_kernel_equals_the_python_loops(seed):
+    from eadfa_cli.kernels.stages import path_shape
+
+    rng = np.random.default_rng(900 + seed)
+    for _ in range(50):
+        rows, cols = int(rng.integers(2, 30)), int(rng.integers(2, 30))
+        res = float(rng.choice([1.0, 0.05, 0.3]))
+        grid = Grid(occ=random_occ(rng, rows, cols, 0.2), res=res, origin=(float(rng.uniform(-9, 9)), 0.0))
+        field = clearance_field(grid)
+        n = int(rng.integers(1, 12))
+        pts = np.column_stack([grid.origin[0] + rng.uniform(-1, cols + 1, n) * res, rng.uniform(-1, rows + 1, n) * res])
+        if n > 2:
+            pts[1] = pts[0]  # a zero-length segment is skipped
+        want_turn, want_cap = py_path_shape(pts, grid, field)
+        turn, cap = path_shape(np.ascontiguousarray(pts), field, res, grid.origin[0], grid.origin[1])
+        assert turn == want_turn
+        assert cap == pytest.approx(want_cap, rel=1e-15)  # math.hypot and libm hypot may differ in the last bit
