@@ -143,7 +143,7 @@ def run(quick: bool, out: dict) -> list[Table]:
         ceiling = Timing(_ceiling(5))
         fixed = (f"Cores usable by this process: {usable}. Each sweep process first pays a start-up that does not "
                  "parallelise (imports, loading the cached kernels; in the jobs-2 fork server before any worker "
-                 "starts): see the decomposed table.")
+                 "starts)" + ("." if quick else ": see the decomposed table."))
         t5, r5 = _scaling(SWEEP, 5 if quick else None, repeats, tmp, ceiling, fixed)
         tables = [t5]
         res = {SWEEP: r5, "cpu_ceiling": ceiling.as_dict()}
