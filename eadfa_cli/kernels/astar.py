@@ -52,6 +52,26 @@ MAX_PACKED_SIDE = 4096
 
 
 @njit
+def _sift_up(heap, pos, i, k1, k2, q, idx_mask):
+    """Put key (k1, k2) of padded cell q at slot i of the 4-ary heap and sift it up: a parent
+    with a larger key moves down. ``pos`` follows every entry moved."""
+    while i > 0:
+        pi = (i - 1) >> 2
+        pk1 = heap[2 * pi]
+        pk2 = heap[2 * pi + 1]
+        if k1 < pk1 or (k1 == pk1 and k2 < pk2):
+            heap[2 * i] = pk1
+            heap[2 * i + 1] = pk2
+            pos[np.int64(pk2 & idx_mask)] = i
+            i = pi
+        else:
+            break
+    heap[2 * i] = k1
+    heap[2 * i + 1] = k2
+    pos[q] = i
+
+
+@njit
 def _search(state, g, pos, heap, w, gr, gc, pgoal):
     """The main loop of ``_astar_packed`` on its padded workspace (start already in heap[0:2]);
     ``gr``, ``gc`` are the goal's padded row and column. Returns (found, expansions)."""
@@ -81,22 +101,9 @@ def _search(state, g, pos, heap, w, gr, gc, pgoal):
         if has_next:
             has_next = False
             if size > 0 and (heap[0] < nk1 or (heap[0] == nk1 and heap[1] < nk2)):
-                i = size  # the root wins: push the held entry
+                # the root wins: push the held entry
+                _sift_up(heap, pos, size, nk1, nk2, np.int64(nk2 & idx_mask), idx_mask)
                 size += 1
-                while i > 0:
-                    pi = (i - 1) >> 2
-                    pk1 = heap[2 * pi]
-                    pk2 = heap[2 * pi + 1]
-                    if nk1 < pk1 or (nk1 == pk1 and nk2 < pk2):
-                        heap[2 * i] = pk1
-                        heap[2 * i + 1] = pk2
-                        pos[np.int64(pk2 & idx_mask)] = i
-                        i = pi
-                    else:
-                        break
-                heap[2 * i] = nk1
-                heap[2 * i + 1] = nk2
-                pos[np.int64(nk2 & idx_mask)] = i
             else:
                 take_next = True
         if take_next:
@@ -223,20 +230,7 @@ def _search(state, g, pos, heap, w, gr, gc, pgoal):
                 size += 1
             else:
                 i = np.int64(pos[q])  # decrease-key: the key only got smaller
-            while i > 0:  # sift up
-                pi = (i - 1) >> 2
-                pk1 = heap[2 * pi]
-                pk2 = heap[2 * pi + 1]
-                if k1 < pk1 or (k1 == pk1 and k2 < pk2):
-                    heap[2 * i] = pk1
-                    heap[2 * i + 1] = pk2
-                    pos[np.int64(pk2 & idx_mask)] = i
-                    i = pi
-                else:
-                    break
-            heap[2 * i] = k1
-            heap[2 * i + 1] = k2
-            pos[q] = i
+            _sift_up(heap, pos, i, k1, k2, q, idx_mask)
     return False, expansions
 
 
