@@ -7,3 +7,12 @@ JIT_FLAGS = {"cache": True, "nogil": True, "fastmath": False}
 
 def njit(fn):
     return _njit(**JIT_FLAGS)(fn)
+
+
+def helper(fn):
+    """A kernel's helper that allocates nothing, compiled without numba's runtime (``_nrt=False``,
+    an option numba's own tests use): the arrays it is passed are then not reference counted at
+    every call. Those counts are calls to atomic increments and decrements, one pair per array
+    argument and call, and were a third of the stage kernels' time on the paper's maps, whose
+    visibility tests take 0.1 us each. Same machine arithmetic otherwise."""
+    return _njit(_nrt=False, **JIT_FLAGS)(fn)

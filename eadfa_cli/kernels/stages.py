@@ -27,11 +27,11 @@ import math
 
 import numpy as np
 
-from ._jit import njit
+from ._jit import helper, njit
 from .geometry import border_dist, segment_box_dist
 
 
-@njit
+@helper
 def _lb_samples(res, ax, ay, bx, by):
     """(n, half) of ``geometry.segment_clear``'s lower-bound pass: samples t = k / n, k = 0..n,
     spaced at most res / 2 apart, and half their spacing."""
@@ -41,7 +41,7 @@ def _lb_samples(res, ax, ay, bx, by):
     return n, 0.5 * length / n
 
 
-@njit
+@helper
 def _lb_at(field, res, ox, oy, ax, ay, bx, by, n, half, k):
     """That pass's bound at sample k, ``field[cell] - |p - centre| - half`` (same formula, same
     rounding); NaN when the sample lies outside the grid."""
@@ -56,7 +56,7 @@ def _lb_at(field, res, ox, oy, ax, ay, bx, by, n, half, k):
     return field[r, c] - math.hypot(px - (ox + (c + 0.5) * res), py - (oy + (r + 0.5) * res)) - half
 
 
-@njit
+@helper
 def _lb_fails(field, res, ox, oy, ax, ay, bx, by, d_th, t_hint):
     """True when the sample of the lower-bound pass nearest to parameter ``t_hint`` is inside
     the grid and below d_th - tol. False means: not proven."""
@@ -65,7 +65,7 @@ def _lb_fails(field, res, ox, oy, ax, ay, bx, by, d_th, t_hint):
     return _lb_at(field, res, ox, oy, ax, ay, bx, by, n, half, k) < d_th - 1e-9  # NaN: False
 
 
-@njit
+@helper
 def _margin(occ, res, ox, oy):
     """A length far above the rounding error of coordinates on this map (~1e-16 of their size)
     and far below a cell: 1e-6 cells plus 1e-10 of the map's coordinate range."""
@@ -73,7 +73,7 @@ def _margin(occ, res, ox, oy):
     return 1e-6 * res + 1e-10 * (abs(ox) + abs(oy) + (rows + cols) * res)
 
 
-@njit
+@helper
 def _fine(occ, res, ox, oy):
     """A bound far above the rounding of a few operations on this map's coordinates (each ~1e-16 of
     their size), and far below tol = 1e-9: 1e-12 cells plus 1e-14 of the coordinate range."""
@@ -81,7 +81,7 @@ def _fine(occ, res, ox, oy):
     return 1e-12 * res + 1e-14 * (abs(ox) + abs(oy) + (rows + cols) * res)
 
 
-@njit
+@helper
 def _lb_pass(field, res, ox, oy, ax, ay, bx, by, d_th):
     """``geometry.segment_clear``'s lower-bound pass: 1 when every sample's bound is >= d_th -
     tol, 0 when one is below, -1 when a sample lies outside the grid (segment_clear then answers
@@ -96,8 +96,8 @@ def _lb_pass(field, res, ox, oy, ax, ay, bx, by, d_th):
     return 1
 
 
-@njit
-def _segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit):
+@helper
+def _segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit, hx, hy):
     """``geometry.segment_clear``, same answer. That is (lower-bound pass) or (exact test), the
     exact test being ``segment_clearance(cap=d_th+1, stop_below=d_th-tol) >= d_th - tol``: False
     iff an end point is nearer the border than thr = d_th - tol, or some blocked square it visits
@@ -111,14 +111,16 @@ def _segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit):
     that pass is inside the grid and the band decides first: no square nearer than thr, True
     (whatever the pass says); one nearer than thr - mu, False (the pass fails too, see
     ``_first_clear_candidate``); one in between, the pass decides. Corridor maps, where d_th is
-    the corridors' own clearance and the pass nearly always fails, skip it this way."""
+    the corridors' own clearance and the pass nearly always fails, skip it this way.
+
+    (hx, hy) is the segment's unit normal for ``_band`` ((0, 0) when a = b)."""
     tol = 1e-9
     thr = d_th - tol
     rows, cols = occ.shape
     inside = (border_dist(ax, ay, ox, oy, cols * res, rows * res) >= thr
               and border_dist(bx, by, ox, oy, cols * res, rows * res) >= thr)
     if _margin(occ, res, ox, oy) < thr <= res and inside:
-        found = _band(occ, res, ox, oy, ax, ay, bx, by, thr, wit)
+        found = _band(occ, res, ox, oy, ax, ay, bx, by, thr, wit, hx, hy)
         if found == 0:
             return True
         if found == 1:
@@ -131,11 +133,11 @@ def _segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit):
         return False
     if not thr > 0.0:
         return True  # no distance is below thr <= 0
-    return _band(occ, res, ox, oy, ax, ay, bx, by, thr, wit) == 0
+    return _band(occ, res, ox, oy, ax, ay, bx, by, thr, wit, hx, hy) == 0
 
 
-@njit
-def _band(occ, res, ox, oy, ax, ay, bx, by, thr, wit):
+@helper
+def _band(occ, res, ox, oy, ax, ay, bx, by, thr, wit, hx, hy):
     """The band scan of geometry.segment_clearance with cap = thr + ``_fine``, stopping at the
     first blocked square nearer than thr (it becomes the witness ``wit``): 0 when there is none,
     1 when it is nearer than thr - mu, 2 when between. Slices along the major axis u, each
@@ -144,9 +146,9 @@ def _band(occ, res, ox, oy, ax, ay, bx, by, thr, wit):
     every square nearer than thr is still visited.
 
     A blocked square whose distance to the segment's *line*, |n . (centre - a)| - res/2 (|n_x| +
-    |n_y|) with n the unit normal, is >= thr + ``_fine`` is skipped: ``_fine`` exceeds the
-    rounding of that formula and of segment_box_dist together, so its computed distance would
-    be >= thr as well."""
+    |n_y|) with n = (hx, hy) the unit normal (the caller's, computed once per test; (0, 0): no
+    such skip), is >= thr + ``_fine`` is skipped: ``_fine`` exceeds the rounding of that formula
+    and of segment_box_dist together, so its computed distance would be >= thr as well."""
     rows, cols = occ.shape
     mu = _margin(occ, res, ox, oy)
     fine = _fine(occ, res, ox, oy)
@@ -165,15 +167,11 @@ def _band(occ, res, ox, oy, ax, ay, bx, by, thr, wit):
     i1 = min(nu - 1, int(math.floor((umax + cap - ou) * inv)))
     du = bu - au
     slope = 0.0 if du == 0.0 else (bv - av) / du
-    dv = bv - av
-    length = math.sqrt(du * du + dv * dv)
-    hu = 0.0
-    hv = 0.0
+    # the normal in the (u, v) frame, up to its sign
+    hu = hy if transposed else hx
+    hv = hx if transposed else hy
     reach = math.inf
-    if length > 0.0:
-        il = 1.0 / length
-        hu = -dv * il  # unit normal in the (u, v) frame
-        hv = du * il
+    if hu != 0.0 or hv != 0.0:
         reach = thr + 0.5 * res * (abs(hu) + abs(hv)) + fine
     base = hu * (ou + 0.5 * res - au) + hv * (ov + 0.5 * res - av)
     su = hu * res
@@ -202,18 +200,75 @@ def _band(occ, res, ox, oy, ax, ay, bx, by, thr, wit):
     return 0
 
 
-@njit
+@helper
 def _box_dist(ax, ay, bx, by, c0, r0, c1, r1, res, ox, oy):
     """Distance from segment a-b to the box of cells c0..c1 x r0..r1 (inclusive)."""
     return segment_box_dist(ax, ay, bx, by, ox + c0 * res, oy + r0 * res, ox + (c1 + 1) * res, oy + (r1 + 1) * res)
 
 
-@njit
+@helper
 def _witness_dist(ax, ay, bx, by, wc, wr, res, ox, oy):
     return _box_dist(ax, ay, bx, by, wc, wr, wc, wr, res, ox, oy)
 
 
-@njit
+@helper
+def _corner_d2(cx, cy, ax, ay, vx, vy, inv):
+    """Squared distance from (cx, cy) to segment a-(a+v), inv = 1 / |v|^2."""
+    t = min(1.0, max(0.0, ((cx - ax) * vx + (cy - ay) * vy) * inv))
+    qx = ax + t * vx - cx
+    qy = ay + t * vy - cy
+    return qx * qx + qy * qy
+
+
+@helper
+def _near_box(ax, ay, bx, by, c0, r0, c1, r1, res, ox, oy, rad):
+    """``_box_dist(...) < rad`` up to rounding, for rad > 0: in squared distances, one division,
+    and the segment-box intersection by the separating axes (box sides, then the segment's
+    normal) instead of clipping. Its rounding (~1e-16 of the coordinates) differs from
+    ``_box_dist``'s, so it serves only the tests whose radius leaves a margin of ``_margin``
+    (the witness radius d_th - tol - mu), never an exact one."""
+    x0 = ox + c0 * res
+    y0 = oy + r0 * res
+    x1 = ox + (c1 + 1) * res
+    y1 = oy + (r1 + 1) * res
+    if not rad > 0.0:
+        return False
+    r2 = rad * rad
+    vx = bx - ax
+    vy = by - ay
+    dx = max(x0 - ax, 0.0, ax - x1)
+    dy = max(y0 - ay, 0.0, ay - y1)
+    if dx * dx + dy * dy < r2:
+        return True
+    dx = max(x0 - bx, 0.0, bx - x1)
+    dy = max(y0 - by, 0.0, by - y1)
+    if dx * dx + dy * dy < r2:
+        return True
+    # beyond rad of the segment's bounding box: not near
+    if min(ax, bx) - rad > x1 or max(ax, bx) + rad < x0 or min(ay, by) - rad > y1 or max(ay, by) + rad < y0:
+        return False
+    s0 = vx * (y0 - ay) - vy * (x0 - ax)
+    s1 = vx * (y0 - ay) - vy * (x1 - ax)
+    s2 = vx * (y1 - ay) - vy * (x0 - ax)
+    s3 = vx * (y1 - ay) - vy * (x1 - ax)
+    if (min(ax, bx) <= x1 and max(ax, bx) >= x0 and min(ay, by) <= y1 and max(ay, by) >= y0
+            and not (min(min(s0, s1), min(s2, s3)) > 0.0 or max(max(s0, s1), max(s2, s3)) < 0.0)):
+        return True  # they meet
+    den = vx * vx + vy * vy
+    if not den > 0.0:
+        return False
+    inv = 1.0 / den
+    return (_corner_d2(x0, y0, ax, ay, vx, vy, inv) < r2 or _corner_d2(x1, y0, ax, ay, vx, vy, inv) < r2
+            or _corner_d2(x0, y1, ax, ay, vx, vy, inv) < r2 or _corner_d2(x1, y1, ax, ay, vx, vy, inv) < r2)
+
+
+@helper
+def _near(ax, ay, bx, by, wc, wr, res, ox, oy, rad):
+    """``_near_box`` of the one cell (wc, wr)."""
+    return _near_box(ax, ay, bx, by, wc, wr, wc, wr, res, ox, oy, rad)
+
+
+@helper
 def _probe_fails(field, res, ox, oy, ax, ay, bx, by, d_th, wc, wr):
     """``_lb_fails`` at the sample nearest to the witness square's centre."""
     vx = bx - ax
@@ -232,7 +287,7 @@ def _seen(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit):
     return _seen_near(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit, -1, -1)
 
 
-@njit
+@helper
 def _seen_near(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit, gc, gr):
     """``_seen`` that also tries the blocked cells of the 3x3 block around cell (gc, gr) (none
     when gc < 0) as witnesses before scanning: a shortcut past a path's corner usually fails on a
@@ -242,10 +297,11 @@ def _seen_near(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit, gc, gr):
     ``_first_clear_candidate``); one nearer than d_th - tol needs a failing sample of the
     lower-bound pass too (``_probe_fails``)."""
     thr = d_th - 1e-9
-    rad = thr - _margin(occ, res, ox, oy)
-    length = math.hypot(bx - ax, by - ay)
+    mu = _margin(occ, res, ox, oy)
+    rad = thr - mu
+    length = math.sqrt((bx - ax) * (bx - ax) + (by - ay) * (by - ay))  # only for the filter below
     if not length > 0.0:
-        return _segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit)
+        return _segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit, 0.0, 0.0)
     # the line-distance bound of ``_band`` skips squares that cannot be nearer than thr
     hx = -(by - ay) / length
     hy = (bx - ax) / length
@@ -253,8 +309,12 @@ def _seen_near(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit, gc, gr):
     wc = wit[0]
     wr = wit[1]
     if wc >= 0 and abs(hx * (ox + (wc + 0.5) * res - ax) + hy * (oy + (wr + 0.5) * res - ay)) < reach:
-        d = _witness_dist(ax, ay, bx, by, wc, wr, res, ox, oy)
-        if d < rad or (d < thr and _probe_fails(field, res, ox, oy, ax, ay, bx, by, d_th, wc, wr)):
+        if _near(ax, ay, bx, by, wc, wr, res, ox, oy, rad):
+            return False
+        # between rad and thr (exactly, as the exact test measures): the pass must fail too
+        if (_near(ax, ay, bx, by, wc, wr, res, ox, oy, thr + mu)
+                and _witness_dist(ax, ay, bx, by, wc, wr, res, ox, oy) < thr
+                and _probe_fails(field, res, ox, oy, ax, ay, bx, by, d_th, wc, wr)):
             return False
     if gc >= 0:
         rows, cols = occ.shape
@@ -262,14 +322,14 @@ def _seen_near(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit, gc, gr):
             for c in range(max(gc - 1, 0), min(gc + 2, cols)):
                 if (occ[r, c] != 0
                         and abs(hx * (ox + (c + 0.5) * res - ax) + hy * (oy + (r + 0.5) * res - ay)) < reach
-                        and _witness_dist(ax, ay, bx, by, c, r, res, ox, oy) < rad):
+                        and _near(ax, ay, bx, by, c, r, res, ox, oy, rad)):
                     wit[0] = c
                     wit[1] = r
                     return False
-    return _segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit)
+    return _segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit, hx, hy)
 
 
-@njit
+@helper
 def _box_run(occ, c, r, horizontal, reach):
     """The run of blocked cells through blocked cell (c, r) along its row (``horizontal``) or
     column, at most ``reach`` cells each way: (c0, r0, c1, r1), inclusive."""
@@ -291,7 +351,7 @@ def _box_run(occ, c, r, horizontal, reach):
     return c0, r0, c1, r1
 
 
-@njit
+@helper
 def _last_candidate(step, length):
     """The largest k with k * step < length - 1e-12 (the candidate loop's own test); -1 if none."""
     if not 0.0 < length - 1e-12:
@@ -304,7 +364,7 @@ def _last_candidate(step, length):
     return k
 
 
-@njit
+@helper
 def _all_fail(occ, res, ox, oy, px, py, qx, qy, nx, ny, lx, ly, rad):
     """True only when a convex blocked box lies within ``rad`` of both P-N and P-L (L = the last
     candidate): a cell of the 3x3 block around Q, or the run of blocked cells through it along its
@@ -315,18 +375,18 @@ def _all_fail(occ, res, ox, oy, px, py, qx, qy, nx, ny, lx, ly, rad):
     gr = int(math.floor((qy - oy) / res))
     for r in range(max(gr - 1, 0), min(gr + 2, rows)):
         for c in range(max(gc - 1, 0), min(gc + 2, cols)):
-            if occ[r, c] == 0 or not _witness_dist(px, py, lx, ly, c, r, res, ox, oy) < rad:
+            if occ[r, c] == 0 or not _near(px, py, lx, ly, c, r, res, ox, oy, rad):
                 continue
-            if _witness_dist(px, py, nx, ny, c, r, res, ox, oy) < rad:
+            if _near(px, py, nx, ny, c, r, res, ox, oy, rad):
                 return True
             for horizontal in (True, False):
                 c0, r0, c1, r1 = _box_run(occ, c, r, horizontal, 8)
-                if _box_dist(px, py, nx, ny, c0, r0, c1, r1, res, ox, oy) < rad:
+                if _near_box(px, py, nx, ny, c0, r0, c1, r1, res, ox, oy, rad):
                     return True
     return False
 
 
-@njit
+@helper
 def _first_clear_candidate(occ, field, res, ox, oy, px, py, qx, qy, nx, ny, step, d_th, wit):
     """``geometry.first_clear_candidate`` with its tests through ``_seen``, and runs of candidates
     c_k settled at once by one blocked witness square W (c_k is exact to ~1e-16 of the
@@ -367,19 +427,19 @@ def _first_clear_candidate(occ, field, res, ox, oy, px, py, qx, qy, nx, ny, step
             return k
         wc = wit[0]
         wr = wit[1]
-        if wc >= 0 and rad > 0.0 and _witness_dist(px, py, cx, cy, wc, wr, res, ox, oy) < rad:
+        if wc >= 0 and rad > 0.0 and _near(px, py, cx, cy, wc, wr, res, ox, oy, rad):
             k = _run_end(px, py, nx, ny, ux, uy, step, k, kl, wc, wr, res, ox, oy, rad)
         k += 1
     return -1
 
 
-@njit
+@helper
 def _run_end(px, py, nx, ny, ux, uy, step, k, kl, wc, wr, res, ox, oy, rad):
     """The last index of the run of candidates from k (within rad of square (wc, wr); k itself
     is) up to kl: the indices within rad of a convex set form one interval, so a search from the
     kl end - runs usually end just before the clear candidate, near Q - by doubling steps, then
     bisection, finds it."""
-    if k >= kl or _witness_dist(px, py, nx + kl * step * ux, ny + kl * step * uy, wc, wr, res, ox, oy) < rad:
+    if k >= kl or _near(px, py, nx + kl * step * ux, ny + kl * step * uy, wc, wr, res, ox, oy, rad):
         return kl
     hi = kl  # known: not within rad
     gap = 1
@@ -388,13 +448,13 @@ def _run_end(px, py, nx, ny, ux, uy, step, k, kl, wc, wr, res, ox, oy, rad):
         if lo <= k:
             lo = k
             break
-        if _witness_dist(px, py, nx + lo * step * ux, ny + lo * step * uy, wc, wr, res, ox, oy) < rad:
+        if _near(px, py, nx + lo * step * ux, ny + lo * step * uy, wc, wr, res, ox, oy, rad):
             break
         hi = lo
         gap *= 2
     while hi - lo > 1:
         mid = (lo + hi) // 2
-        if _witness_dist(px, py, nx + mid * step * ux, ny + mid * step * uy, wc, wr, res, ox, oy) < rad:
+        if _near(px, py, nx + mid * step * ux, ny + mid * step * uy, wc, wr, res, ox, oy, rad):
             lo = mid
         else:
             hi = mid
@@ -407,16 +467,19 @@ def redundant_deletion(occ, field, res, ox, oy, pts, d_th):
     B; drop B when A, B, C are collinear (cross product exactly 0) or A-C is clear at ``d_th``.
     Start and Target stay. Returns the kept points (a new array)."""
     n = pts.shape[0]
+    out = np.empty((n, 2), np.float64)
     if n <= 2:
-        return pts.copy()
-    keep = np.empty(n, np.int64)
+        for j in range(n):
+            out[j, 0] = pts[j, 0]
+            out[j, 1] = pts[j, 1]
+        return out
+    out[0, 0] = pts[0, 0]
+    out[0, 1] = pts[0, 1]
     wit = np.full(2, -1, np.int64)
-    keep[0] = 0
     nk = 1
-    a = 0
+    ax = pts[0, 0]
+    ay = pts[0, 1]
     for i in range(1, n - 1):
-        ax = pts[a, 0]
-        ay = pts[a, 1]
         cx = pts[i + 1, 0]
         cy = pts[i + 1, 1]
         cross = (pts[i, 0] - ax) * (cy - ay) - (pts[i, 1] - ay) * (cx - ax)
@@ -427,16 +490,14 @@ def redundant_deletion(occ, field, res, ox, oy, pts, d_th):
         gr = int(math.floor((pts[i, 1] - oy) / res))
         if _seen_near(occ, field, res, ox, oy, ax, ay, cx, cy, d_th, wit, gc, gr):
             continue
-        keep[nk] = i
+        ax = pts[i, 0]
+        ay = pts[i, 1]
+        out[nk, 0] = ax
+        out[nk, 1] = ay
         nk += 1
-        a = i
-    keep[nk] = n - 1
-    nk += 1
-    out = np.empty((nk, 2), np.float64)
-    for j in range(nk):
-        out[j, 0] = pts[keep[j], 0]
-        out[j, 1] = pts[keep[j], 1]
-    return out
+    out[nk, 0] = pts[n - 1, 0]
+    out[nk, 1] = pts[n - 1, 1]
+    return out[:nk + 1]
 
 
 @njit
@@ -444,27 +505,29 @@ def relax(occ, field, res, ox, oy, pts, step, d_th, reverse):
     """Twice/thrice-optimisation: for each interior point Q_i (from the Start end, or from the
     Target end when ``reverse``) with P the previous output point and N the next input point,
     take the first candidate N + k*step*(Q_i-N)/|Q_i-N| that P sees (``first_clear_candidate``):
-    k = 0 drops Q_i, k > 0 moves it there, none keeps it. Returns a new array in path order."""
+    k = 0 drops Q_i, k > 0 moves it there, none keeps it. Returns a new array in path order
+    (filled from its end when ``reverse``, so no reversal copies)."""
     n = pts.shape[0]
-    if n <= 2:
-        return pts.copy()  # no interior point (reversing twice changes nothing)
-    src = np.empty((n, 2), np.float64)
-    for j in range(n):
-        s = n - 1 - j if reverse else j
-        src[j, 0] = pts[s, 0]
-        src[j, 1] = pts[s, 1]
-    wit = np.full(2, -1, np.int64)
     out = np.empty((n, 2), np.float64)
-    out[0, 0] = src[0, 0]
-    out[0, 1] = src[0, 1]
-    m = 1
+    if n <= 2:
+        for j in range(n):
+            out[j, 0] = pts[j, 0]
+            out[j, 1] = pts[j, 1]
+        return out  # no interior point (reversing twice changes nothing)
+    wit = np.full(2, -1, np.int64)
+    first = n - 1 if reverse else 0
+    sgn = -1 if reverse else 1  # walk direction in pts and in out
+    px = pts[first, 0]
+    py = pts[first, 1]
+    out[first, 0] = px
+    out[first, 1] = py
+    o = first  # index in out of the last output point
     for i in range(1, n - 1):
-        px = out[m - 1, 0]
-        py = out[m - 1, 1]
-        qx = src[i, 0]
-        qy = src[i, 1]
-        nx = src[i + 1, 0]
-        ny = src[i + 1, 1]
+        s = first + sgn * i
+        qx = pts[s, 0]
+        qy = pts[s, 1]
+        nx = pts[s + sgn, 0]
+        ny = pts[s + sgn, 1]
         k = _first_clear_candidate(occ, field, res, ox, oy, px, py, qx, qy, nx, ny, step, d_th, wit)
         if k == 0:
             continue  # N itself is visible from P: Q_i is redundant
@@ -475,18 +538,16 @@ def relax(occ, field, res, ox, oy, pts, step, d_th, reverse):
             t = k * step
             qx = nx + t * (dx / hyp)
             qy = ny + t * (dy / hyp)
-        out[m, 0] = qx
-        out[m, 1] = qy
-        m += 1
-    out[m, 0] = src[n - 1, 0]
-    out[m, 1] = src[n - 1, 1]
-    m += 1
-    res_pts = np.empty((m, 2), np.float64)
-    for j in range(m):
-        s = m - 1 - j if reverse else j
-        res_pts[j, 0] = out[s, 0]
-        res_pts[j, 1] = out[s, 1]
-    return res_pts
+        o += sgn
+        out[o, 0] = qx
+        out[o, 1] = qy
+        px = qx
+        py = qy
+    last = n - 1 - first
+    o += sgn
+    out[o, 0] = pts[last, 0]
+    out[o, 1] = pts[last, 1]
+    return out[o:] if reverse else out[:o + 1]
 
 
 @njit
