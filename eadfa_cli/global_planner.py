@@ -150,12 +150,17 @@ def plan(grid: Grid, start, goal, cfg: GlobalPlannerConfig, robot: RobotConfig,
     c_in = stages[0].stats.min_clearance
     d_th = robot.safety_distance if cfg.threshold == "d_safe" else min(robot.safety_distance, c_in)
     ctx = OptimiseContext(grid=grid, field=field, d_th=d_th)
+    # the chain runs back to back, its statistics after it: each stage's time is its own work
+    done = []
     for link in chain:
         t0 = time.perf_counter()
-        out = np.ascontiguousarray(link.optimizer.optimise(pts, ctx), dtype=np.float64)
+        out = link.optimizer.optimise(pts, ctx)
         elapsed = time.perf_counter() - t0
+        out = np.ascontiguousarray(out, dtype=np.float64)
         if out.ndim != 2 or out.shape[1] != 2 or len(out) < 2:
             raise PluginError(f"optimizer {link.name!r} returned an array of shape {out.shape}, expected (n>=2, 2)")
         pts = out
+        done.append((link, pts, elapsed))
+    for link, pts, elapsed in done:
         stages.append(Stage(link.name, link.plugin, pts, path_stats(pts, grid, field, elapsed)))
     return PlanResult(start=start, goal=goal, stages=tuple(stages), d_th=d_th, expansions=expansions)

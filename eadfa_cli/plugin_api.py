@@ -16,6 +16,7 @@ Kinds in this release:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from dataclasses import field as dc_field
 from typing import Any, ClassVar
 
 import numpy as np
@@ -55,22 +56,26 @@ class OptimiseContext:
     grid: Grid
     field: np.ndarray  # clearance of each cell centre (maps.clearance_field)
     d_th: float  # the clearance every output segment must keep
+    #: (occ, field, res, ox, oy): the map arguments every geometry and stage kernel takes first
+    map_args: tuple = dc_field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        g = self.grid
+        object.__setattr__(self, "d_th", float(self.d_th))
+        object.__setattr__(self, "map_args", (g.occ, self.field, float(g.res), float(g.origin[0]),
+                                              float(g.origin[1])))
 
     def segment_clear(self, a, b) -> bool:
         """Every point of segment a-b keeps clearance >= d_th."""
         from .kernels.geometry import segment_clear
 
-        g = self.grid
-        return bool(segment_clear(g.occ, self.field, g.res, g.origin[0], g.origin[1],
-                                  float(a[0]), float(a[1]), float(b[0]), float(b[1]), self.d_th))
+        return bool(segment_clear(*self.map_args, float(a[0]), float(a[1]), float(b[0]), float(b[1]), self.d_th))
 
     def first_clear_candidate(self, p, q, n, step: float) -> int:
         """Index k of the first point ``n + k*step`` toward ``q`` with p->point clear, or -1."""
         from .kernels.geometry import first_clear_candidate
 
-        g = self.grid
-        return int(first_clear_candidate(g.occ, self.field, g.res, g.origin[0], g.origin[1],
-                                         float(p[0]), float(p[1]), float(q[0]), float(q[1]),
+        return int(first_clear_candidate(*self.map_args, float(p[0]), float(p[1]), float(q[0]), float(q[1]),
                                          float(n[0]), float(n[1]), float(step), self.d_th))
 
 

@@ -15,8 +15,4 @@ class RedundantDeletion(GlobalOptimizer):
     def optimise(self, points: np.ndarray, ctx: OptimiseContext) -> np.ndarray:
         # the loop runs in one kernel: walk B with A = last kept point, C = the point after B;
         # B is redundant when A, B, C are collinear or A sees C at d_th (ctx.segment_clear)
-        g = ctx.grid
-        pts = np.ascontiguousarray(points, dtype=np.float64)
-        redundant_deletion = kernel("stages.redundant_deletion")
-        return redundant_deletion(g.occ, ctx.field, float(g.res), float(g.origin[0]), float(g.origin[1]), pts,
-                                  float(ctx.d_th))
+        return kernel("stages.redundant_deletion")(*ctx.map_args, np.ascontiguousarray(points, np.float64), ctx.d_th)

@@ -26,10 +26,5 @@ class Relaxation(GlobalOptimizer):
         # the loop runs in one kernel: for each interior Q_i, with P the previous output point and
         # N the next input point, ctx.first_clear_candidate(P, Q_i, N, step) = k; k == 0 drops
         # Q_i, k > 0 moves it to N + k*step*(Q_i-N)/|Q_i-N|, -1 keeps it
-        g = ctx.grid
-        pts = np.ascontiguousarray(points, dtype=np.float64)
-        if len(pts) <= 2:
-            return pts.copy()
-        relax = kernel("stages.relax")
-        return relax(g.occ, ctx.field, float(g.res), float(g.origin[0]), float(g.origin[1]), pts,
-                     float(self.params.step * g.res), float(ctx.d_th), self.params.direction == "reverse")
+        return kernel("stages.relax")(*ctx.map_args, np.ascontiguousarray(points, np.float64),
+                                      self.params.step * ctx.map_args[2], ctx.d_th, self.params.direction == "reverse")
