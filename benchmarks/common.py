@@ -41,16 +41,28 @@ class Timing:
 
 
 def measure(fn, runs: int = 5, warmup: int = 1):
-    """Call ``fn`` ``warmup`` times untimed, then ``runs`` times timed. Returns (Timing, last result)."""
+    """Call ``fn`` ``warmup`` times untimed, then ``runs`` times timed. Returns (Timing, last result).
+
+    As ``timeit`` does, the timed calls run with the garbage collector off, after one collection
+    before them. (A collection before *each* call, as here until 2026-12-13, left the next call
+    cold in a way that depended on the process's history: on the paper maps it added 10-55 us to
+    whichever kernel came first, the A*, and the same A* measured 20 us in one run and 60 us in
+    another.)"""
     out = None
     for _ in range(warmup):
         out = fn()
     times = []
-    for _ in range(runs):
-        gc.collect()
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
+    gc.collect()
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        for _ in range(runs):
+            t0 = time.perf_counter()
+            out = fn()
+            times.append(time.perf_counter() - t0)
+    finally:
+        if enabled:
+            gc.enable()
     return Timing(times), out
 
 
@@ -146,7 +158,9 @@ def fmt(value, kind: str) -> str:
         return "–"
     if kind == "ms":
         v = value * 1e3
-        return f"{v:,.0f}" if v >= 1000 else (f"{v:.1f}" if v >= 10 else f"{v:.2f}")
+        if v >= 1000:
+            return f"{v:,.0f}"
+        return f"{v:.1f}" if v >= 10 else (f"{v:.2f}" if v >= 0.1 else f"{v:.4f}")  # 0.1 ms: 4 places, µs
     if kind == "range_ms":
         return f"{fmt(value[0], 'ms')}–{fmt(value[1], 'ms')}"
     if kind == "x":

@@ -87,7 +87,9 @@ def run(quick: bool, out: dict) -> list[Table]:
         "the clearance field is computed once outside.",
         "Sum ratio ≤ 1 means the three stages cost no more than the A* search itself.",
         "Stages run as whole-path kernels (eadfa_cli/kernels/stages.py), bit-identical to the former "
-        "Python loops; the tiny paper maps are dominated by 3 plugin calls + kernel dispatch.",
+        "Python loops. On the tiny paper maps each stage is ~3.5-6 µs: ~0.8 µs of numba dispatch "
+        "(3 arrays in, one out), ~0.3 µs of plugin call, the rest visibility tests.",
+        "Timed with the garbage collector off (as timeit), after one collection before the timed calls.",
     ]
     ct = compile_times(COMPILE_CODE, 2 if quick else 5)
     out["compile_plan"] = ct
