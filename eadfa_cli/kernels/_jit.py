@@ -16,3 +16,10 @@ def helper(fn):
     argument and call, and were a third of the stage kernels' time on the paper's maps, whose
     visibility tests take 0.1 us each. Same machine arithmetic otherwise."""
     return _njit(_nrt=False, **JIT_FLAGS)(fn)
+
+
+def inline(fn):
+    """``helper`` inlined by numba itself into each caller (``inline="always"``): for a small
+    helper probed in a loop, where a call costs as much as its work. Each inlined site adds
+    compile time, so callers should have one site."""
+    return _njit(inline="always", _nrt=False, **JIT_FLAGS)(fn)

@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-from ._jit import helper, njit
+from ._jit import helper, inline, njit
 from .geometry import border_dist, segment_box_dist
 
 
@@ -262,6 +262,9 @@ def _near_box(ax, ay, bx, by, c0, r0, c1, r1, res, ox, oy, rad):
             or _corner_d2(x0, y1, ax, ay, vx, vy, inv) < r2 or _corner_d2(x1, y1, ax, ay, vx, vy, inv) < r2)
 
 
+_near_box_inline = inline(_near_box.py_func) if hasattr(_near_box, "py_func") else _near_box
+
+
 @helper
 def _near(ax, ay, bx, by, wc, wr, res, ox, oy, rad):
     """``_near_box`` of the one cell (wc, wr)."""
@@ -437,28 +440,30 @@ def _first_clear_candidate(occ, field, res, ox, oy, px, py, qx, qy, nx, ny, step
 def _run_end(px, py, nx, ny, ux, uy, step, k, kl, wc, wr, res, ox, oy, rad):
     """The last index of the run of candidates from k (within rad of square (wc, wr); k itself
     is) up to kl: the indices within rad of a convex set form one interval, so a search from the
-    kl end - runs usually end just before the clear candidate, near Q - by doubling steps, then
-    bisection, finds it."""
-    if k >= kl or _near(px, py, nx + kl * step * ux, ny + kl * step * uy, wc, wr, res, ox, oy, rad):
+    kl end - runs usually end just before the clear candidate, near Q - by doubling steps (kl,
+    kl-1, kl-3, kl-7, ...), then bisection, finds it. One probe site, so that ``_near_box_inline``
+    is inlined once."""
+    if k >= kl:
         return kl
-    hi = kl  # known: not within rad
+    lo = k  # known within rad
+    hi = kl + 1  # known not (kl + 1: no candidate)
     gap = 1
+    j = kl
+    gallop = True
     while True:
-        lo = hi - gap
-        if lo <= k:
-            lo = k
-            break
-        if _near(px, py, nx + lo * step * ux, ny + lo * step * uy, wc, wr, res, ox, oy, rad):
-            break
-        hi = lo
-        gap *= 2
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if _near(px, py, nx + mid * step * ux, ny + mid * step * uy, wc, wr, res, ox, oy, rad):
-            lo = mid
+        if _near_box_inline(px, py, nx + j * step * ux, ny + j * step * uy, wc, wr, wc, wr, res, ox, oy, rad):
+            lo = j
+            gallop = False
         else:
-            hi = mid
-    return lo
+            hi = j
+        if gallop:
+            j = hi - gap
+            gap *= 2
+            gallop = j > lo
+        if not gallop:
+            if hi - lo <= 1:
+                return lo
+            j = (lo + hi) // 2
 
 
 @njit
