@@ -146,11 +146,16 @@ def plan(grid: Grid, start, goal, cfg: GlobalPlannerConfig, robot: RobotConfig,
     pts, expansions, t_astar = astar_points(grid, start, goal)
     if field is None:
         field = clearance_field(grid)
-    stages = [Stage("A*", "astar", pts, path_stats(pts, grid, field, t_astar))]
-    c_in = stages[0].stats.min_clearance
-    d_th = robot.safety_distance if cfg.threshold == "d_safe" else min(robot.safety_distance, c_in)
+    a_stats = None  # the A* path's statistics, needed first only by the "min" d_th rule
+    if cfg.threshold == "d_safe":
+        d_th = robot.safety_distance
+    else:
+        a_stats = path_stats(pts, grid, field, t_astar)
+        d_th = min(robot.safety_distance, a_stats.min_clearance)
     ctx = OptimiseContext(grid=grid, field=field, d_th=d_th)
-    # the chain runs back to back, its statistics after it: each stage's time is its own work
+    # the chain runs right after the search and back to back, all statistics after it: each
+    # stage's time is its own work, with nothing else between the kernels
+    a_pts = pts
     done = []
     for link in chain:
         t0 = time.perf_counter()
@@ -161,6 +166,7 @@ def plan(grid: Grid, start, goal, cfg: GlobalPlannerConfig, robot: RobotConfig,
             raise PluginError(f"optimizer {link.name!r} returned an array of shape {out.shape}, expected (n>=2, 2)")
         pts = out
         done.append((link, pts, elapsed))
+    stages = [Stage("A*", "astar", a_pts, a_stats or path_stats(a_pts, grid, field, t_astar))]
     for link, pts, elapsed in done:
         stages.append(Stage(link.name, link.plugin, pts, path_stats(pts, grid, field, elapsed)))
     return PlanResult(start=start, goal=goal, stages=tuple(stages), d_th=d_th, expansions=expansions)

@@ -25,6 +25,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from .types import Grid
 
 _KERNELS: dict[str, Any] = {}
+FLOAT64 = np.dtype(np.float64)  # a dtype instance: np.ascontiguousarray(x, FLOAT64) is 30 ns faster than with np.float64
 
 
 def kernel(path: str) -> Any:

@@ -90,6 +90,10 @@ def test_d_safe_threshold_is_stricter_than_astar_threshold():
     ra = plan(grid, s, g, cfg_a, RobotConfig())
     rd = plan(grid, s, g, cfg_d, RobotConfig())
     assert rd.d_th == 0.75 and ra.d_th <= 0.75
+    # the "min" rule takes the A* path's own clearance; both rules report the same A* stage
+    a, b = ra.stages[0].stats, rd.stages[0].stats
+    assert ra.d_th == min(0.75, a.min_clearance)
+    assert (a.length, a.min_clearance, a.turning_deg) == (b.length, b.min_clearance, b.turning_deg)
     assert rd.final.stats.min_clearance >= 0.75 - 1e-9 or rd.final.stats.length >= ra.final.stats.length - 1e-9
 
 

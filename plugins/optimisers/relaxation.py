@@ -7,7 +7,7 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict
 
-from eadfa_cli.plugin_api import GlobalOptimizer, OptimiseContext, kernel, param
+from eadfa_cli.plugin_api import FLOAT64, GlobalOptimizer, OptimiseContext, kernel, param
 from eadfa_cli.registry import register
 
 
@@ -22,9 +22,13 @@ class Relaxation(GlobalOptimizer):
     summary = "paper stages 2/3: slide each point toward the next while the previous point still sees it"
     Params = RelaxParams
 
+    def __init__(self, params: RelaxParams | None = None):
+        super().__init__(params)
+        self._reverse = self.params.direction == "reverse"
+
     def optimise(self, points: np.ndarray, ctx: OptimiseContext) -> np.ndarray:
         # the loop runs in one kernel: for each interior Q_i, with P the previous output point and
         # N the next input point, ctx.first_clear_candidate(P, Q_i, N, step) = k; k == 0 drops
         # Q_i, k > 0 moves it to N + k*step*(Q_i-N)/|Q_i-N|, -1 keeps it
-        return kernel("stages.relax")(*ctx.map_args, np.ascontiguousarray(points, np.float64),
-                                      self.params.step * ctx.map_args[2], ctx.d_th, self.params.direction == "reverse")
+        return kernel("stages.relax")(*ctx.map_args, np.ascontiguousarray(points, FLOAT64),
+                                      self.params.step * ctx.map_args[2], ctx.d_th, self._reverse)
