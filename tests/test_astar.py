@@ -304,3 +304,31 @@ def test_stage_visibility_tests_equal_geometry(seed):
         want = int(geometry.first_clear_candidate(occ, field, res, ox, oy, ax, ay, qx, qy, bx, by, step, d_th))
         assert int(stages._first_clear_candidate(occ, field, res, ox, oy, ax, ay, qx, qy, bx, by, step, d_th,
                                                  wit)) == want
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_witness_box_test_agrees_with_the_exact_distance(seed):
+    # stages._near_box (squared distances, separating axes) decides "segment within rad of a box"
+    # for the witness shortcuts; it must agree with geometry.segment_box_dist < rad except within
+    # rounding of rad, and never hold for rad <= 0
+    from eadfa_cli.kernels import geometry, stages
+
+    rng = np.random.default_rng(700 + seed)
+    res, ox, oy = float(rng.choice([1.0, 0.05])), float(rng.uniform(-50, 50)), float(rng.uniform(-50, 50))
+    decided = 0
+    for _ in range(3000):
+        c0, r0 = int(rng.integers(0, 30)), int(rng.integers(0, 30))
+        c1, r1 = c0 + int(rng.integers(0, 3)), r0 + int(rng.integers(0, 3))
+        ax, ay, bx, by = (float(v) for v in rng.uniform(-2, 35, 4) * res + (ox, oy, ox, oy))
+        if rng.random() < 0.2:
+            bx, by = ax, ay  # a point
+        d = geometry.segment_box_dist(ax, ay, bx, by, ox + c0 * res, oy + r0 * res,
+                                      ox + (c1 + 1) * res, oy + (r1 + 1) * res)
+        rad = float(rng.choice([d, d * (1 + 1e-3), d * (1 - 1e-3), rng.uniform(-0.1, 3) * res]))
+        got = bool(stages._near_box(ax, ay, bx, by, c0, r0, c1, r1, res, ox, oy, rad))
+        if rad <= 0.0:
+            assert not got
+        elif abs(d - rad) > 1e-9 * (1 + abs(ox) + abs(oy) + 40 * res):
+            assert got == (d < rad), (ax, ay, bx, by, c0, r0, c1, r1, rad, d)
+            decided += 1
+    assert decided > 2000

@@ -19,8 +19,13 @@ scan that of ``geometry.first_clear_candidate``), only cheaper:
   ``_first_clear_candidate``. Witnesses are first looked for next to the path's corner.
 
 ``mu`` (``_margin``, ~1e-6 cells) and ``_fine`` (~1e-12 cells) dwarf the rounding of the
-arithmetic involved (~1e-16 of the coordinates). ``tests/test_astar.py`` checks all of this
-against geometry.py and the former Python loops.
+arithmetic involved (~1e-16 of the coordinates). So the witness tests (``_near_box``) may use
+squared distances with rounding of their own: their radius rad keeps the margin mu. Exact
+comparisons with thr use ``geometry.segment_box_dist``. ``tests/test_astar.py`` checks all of
+this against geometry.py and the former Python loops.
+
+Helpers are compiled without numba's runtime (``_jit.helper``), so the arrays they are passed
+are not reference-counted on every call; they allocate nothing.
 """
 
 import math
@@ -262,7 +267,9 @@ def _near_box(ax, ay, bx, by, c0, r0, c1, r1, res, ox, oy, rad):
             or _corner_d2(x0, y1, ax, ay, vx, vy, inv) < r2 or _corner_d2(x1, y1, ax, ay, vx, vy, inv) < r2)
 
 
-_near_box_inline = inline(_near_box.py_func) if hasattr(_near_box, "py_func") else _near_box
+# the same test, inlined by numba into its one call site in ``_run_end`` (under
+# NUMBA_DISABLE_JIT=1 the helper is the plain function, which has no py_func)
+_near_box_inline = inline(getattr(_near_box, "py_func", _near_box))
 
 
 @helper
