@@ -166,7 +166,9 @@ def plan(grid: Grid, start, goal, cfg: GlobalPlannerConfig, robot: RobotConfig,
             raise PluginError(f"optimizer {link.name!r} returned an array of shape {out.shape}, expected (n>=2, 2)")
         pts = out
         done.append((link, pts, elapsed))
-    stages = [Stage("A*", "astar", a_pts, a_stats or path_stats(a_pts, grid, field, t_astar))]
+    if a_stats is None:
+        a_stats = path_stats(a_pts, grid, field, t_astar)
+    stages = [Stage("A*", "astar", a_pts, a_stats)]
     for link, pts, elapsed in done:
         stages.append(Stage(link.name, link.plugin, pts, path_stats(pts, grid, field, elapsed)))
     return PlanResult(start=start, goal=goal, stages=tuple(stages), d_th=d_th, expansions=expansions)
