@@ -479,12 +479,9 @@ def redundant_deletion(occ, field, res, ox, oy, pts, d_th):
     B; drop B when A, B, C are collinear (cross product exactly 0) or A-C is clear at ``d_th``.
     Start and Target stay. Returns the kept points (a new array)."""
     n = pts.shape[0]
-    out = np.empty((n, 2), np.float64)
     if n <= 2:
-        for j in range(n):
-            out[j, 0] = pts[j, 0]
-            out[j, 1] = pts[j, 1]
-        return out
+        return pts.copy()
+    out = np.empty((n, 2), np.float64)
     out[0, 0] = pts[0, 0]
     out[0, 1] = pts[0, 1]
     wit = np.full(2, -1, np.int64)
@@ -520,12 +517,9 @@ def relax(occ, field, res, ox, oy, pts, step, d_th, reverse):
     k = 0 drops Q_i, k > 0 moves it there, none keeps it. Returns a new array in path order
     (filled from its end when ``reverse``, so no reversal copies)."""
     n = pts.shape[0]
-    out = np.empty((n, 2), np.float64)
     if n <= 2:
-        for j in range(n):
-            out[j, 0] = pts[j, 0]
-            out[j, 1] = pts[j, 1]
-        return out  # no interior point (reversing twice changes nothing)
+        return pts.copy()  # no interior point (reversing twice changes nothing)
+    out = np.empty((n, 2), np.float64)
     wit = np.full(2, -1, np.int64)
     first = n - 1 if reverse else 0
     sgn = -1 if reverse else 1  # walk direction in pts and in out
