@@ -206,14 +206,9 @@ def _band(occ, res, ox, oy, ax, ay, bx, by, thr, wit, hx, hy):
 
 
 @helper
-def _box_dist(ax, ay, bx, by, c0, r0, c1, r1, res, ox, oy):
-    """Distance from segment a-b to the box of cells c0..c1 x r0..r1 (inclusive)."""
-    return segment_box_dist(ax, ay, bx, by, ox + c0 * res, oy + r0 * res, ox + (c1 + 1) * res, oy + (r1 + 1) * res)
-
-
-@helper
 def _witness_dist(ax, ay, bx, by, wc, wr, res, ox, oy):
-    return _box_dist(ax, ay, bx, by, wc, wr, wc, wr, res, ox, oy)
+    """Exact distance from segment a-b to cell (wc, wr)'s square (``geometry.segment_box_dist``)."""
+    return segment_box_dist(ax, ay, bx, by, ox + wc * res, oy + wr * res, ox + (wc + 1) * res, oy + (wr + 1) * res)
 
 
 @helper
@@ -227,10 +222,11 @@ def _corner_d2(cx, cy, ax, ay, vx, vy, inv):
 
 @helper
 def _near_box(ax, ay, bx, by, c0, r0, c1, r1, res, ox, oy, rad):
-    """``_box_dist(...) < rad`` up to rounding, for rad > 0: in squared distances, one division,
+    """Segment a-b within ``rad`` of the box of cells c0..c1 x r0..r1 (inclusive), i.e.
+    ``segment_box_dist(...) < rad`` up to rounding, for rad > 0: in squared distances, one division,
     and the segment-box intersection by the separating axes (box sides, then the segment's
     normal) instead of clipping. Its rounding (~1e-16 of the coordinates) differs from
-    ``_box_dist``'s, so it serves only the tests whose radius leaves a margin of ``_margin``
+    ``segment_box_dist``'s, so it serves only the tests whose radius leaves a margin of ``_margin``
     (the witness radius d_th - tol - mu), never an exact one."""
     x0 = ox + c0 * res
     y0 = oy + r0 * res
