@@ -30,11 +30,12 @@ COMPILE_CODE = """
 import json, time
 t0 = time.perf_counter()
 import numpy as np
+from eadfa_cli.kernels.layouts import OBSTACLE_STATE, WINDOW, one
 from eadfa_cli.kernels.rollout import dwa_rollouts
 occ = np.zeros((30, 30), np.uint8); occ[9:16, 12:14] = 1
-e = np.zeros(0)
-args = (occ, 1.0, 0.0, 0.0, 9.5, 11.5, 0.3, 0.4, 0.0, 0.0, 0.8, 0.698, 0.2, 0.873, 0.01, 0.01745, 0.1, 3.0,
-        0.4, 5.4, e, e, e, e, e, 2, False)
+window = one(WINDOW, v_min=0.0, v_max=0.8, w_max=0.698, a_v=0.2, a_w=0.873, v_res=0.01, w_res=0.01745, dt=0.1,
+             predict_time=3.0, radius=0.4, cap=5.4)
+args = (occ, 1.0, 0.0, 0.0, window, 9.5, 11.5, 0.3, 0.4, 0.0, np.zeros(0, OBSTACLE_STATE), 2, False)
 t1 = time.perf_counter()
 dwa_rollouts(*args)
 t2 = time.perf_counter()
@@ -64,8 +65,12 @@ def make_obstacles(k: int, occ: np.ndarray, seed: int = 5):
             continue
         s, b = rng.uniform(0.2, 0.4), rng.uniform(-math.pi, math.pi)
         out.append((x, y, s * math.cos(b), s * math.sin(b), 0.4))
-    arr = np.array(out, dtype=float).reshape(k, 5)
-    return tuple(np.ascontiguousarray(arr[:, i]) for i in range(5))
+    from eadfa_cli.kernels.layouts import OBSTACLE_STATE
+
+    squares = np.zeros(k, OBSTACLE_STATE)
+    for i, o in enumerate(out):
+        squares[i] = o
+    return squares
 
 
 def settings(robot, lp):
@@ -99,25 +104,24 @@ def timed_batches(fn, runs: int, target_s: float = 0.03) -> Timing:
 
 def call_floor(kargs, nc: int, n: int, runs: int) -> dict:
     """What a call costs before any rollout work, at the kernel's own arguments: numba's dispatch
-    of the 27 arguments (a kernel returning one float), and that plus allocating and returning
-    arrays shaped like ``dwa_rollouts``' 9 outputs (no trajectories)."""
+    of the 13 arguments (a kernel returning one float), and that plus allocating and returning
+    outputs shaped like ``dwa_rollouts``' (the candidates, no trajectories)."""
     from numba import njit
 
+    from eadfa_cli.kernels.layouts import CANDIDATE
+
     @njit(cache=False)
-    def dispatch_only(occ, res, ox, oy, x, y, theta, v_c, w_c, v_min, v_max, w_max, a_v, a_w, v_res, w_res,
-                      dt, predict_time, radius, cap, dyn_x, dyn_y, dyn_vx, dyn_vy, dyn_h, dyn_mode, want_traj):
+    def dispatch_only(occ, res, ox, oy, window, x, y, theta, v_c, w_c, dyn, dyn_mode, want_traj):
         return x
 
     @njit(cache=False)
-    def nine_outputs(occ, res, ox, oy, x, y, theta, v_c, w_c, v_min, v_max, w_max, a_v, a_w, v_res, w_res,
-                     dt, predict_time, radius, cap, dyn_x, dyn_y, dyn_vx, dyn_vy, dyn_h, dyn_mode, want_traj):
-        return (np.empty(nc), np.empty(nc), np.empty((nc, 3)), np.empty(nc), np.empty(nc), np.empty(nc),
-                np.empty(nc), np.full(nc, -1, np.int64), np.empty((0, n + 1, 3)))
+    def with_outputs(occ, res, ox, oy, window, x, y, theta, v_c, w_c, dyn, dyn_mode, want_traj):
+        return np.empty(nc, CANDIDATE), np.empty((0, n + 1, 3))
 
     dispatch_only(*kargs)
-    nine_outputs(*kargs)
+    with_outputs(*kargs)
     return {"dispatch_s": timed_batches(lambda: dispatch_only(*kargs), runs).median,
-            "dispatch_and_outputs_s": timed_batches(lambda: nine_outputs(*kargs), runs).median}
+            "dispatch_and_outputs_s": timed_batches(lambda: with_outputs(*kargs), runs).median}
 
 
 def pmp_setup(occ, p, radius):
@@ -165,6 +169,7 @@ def pmp_setup(occ, p, radius):
 
 def run(quick: bool, out: dict) -> list[Table]:
     from eadfa_cli.config import load_scenario
+    from eadfa_cli.kernels.layouts import WINDOW, one
     from eadfa_cli.kernels.rollout import dwa_rollouts
 
     from .dwa_numpy import blocked_squares, dwa_rollouts_numpy
@@ -200,13 +205,16 @@ def run(quick: bool, out: dict) -> list[Table]:
             print(f"python-motion-planning DWA skipped: {pmp_reason}")
         for k in counts:
             dyn = make_obstacles(k, occ)
-            kargs = (occ, 1.0, 0.0, 0.0, x, y, th, v_c, w_c, p["v_min"], p["v_max"], p["w_max"], p["a_v"], p["a_w"],
-                     p["v_res"], p["w_res"], p["dt"], p["predict_time"], radius, cap, *dyn, 2, False)
+            window = one(WINDOW, **p, radius=radius, cap=cap)
+            kargs = (occ, 1.0, 0.0, 0.0, window, x, y, th, v_c, w_c, dyn, 2, False)
+            cols5 = [np.ascontiguousarray(dyn[f]) for f in ("x", "y", "vx", "vy", "half")]
             nargs = (squares, occ.shape, 1.0, 0.0, 0.0, x, y, th, v_c, w_c, p["v_min"], p["v_max"], p["w_max"],
-                     p["a_v"], p["a_w"], p["v_res"], p["w_res"], p["dt"], p["predict_time"], radius, cap, *dyn, 2)
-            ko = dwa_rollouts(*kargs)
+                     p["a_v"], p["a_w"], p["v_res"], p["w_res"], p["dt"], p["predict_time"], radius, cap, *cols5, 2)
+            cands, _ = dwa_rollouts(*kargs)
             no = dwa_rollouts_numpy(*nargs)
-            nc = len(ko[0])
+            ko = (cands["v"], cands["w"], np.column_stack([cands["end_x"], cands["end_y"], cands["end_theta"]]),
+                  cands["end_gap"], cands["min_gap"], cands["static_gap"], cands["dynamic_gap"], cands["first_contact"])
+            nc = len(cands)
             n = max(1, int(math.floor(p["predict_time"] / p["dt"] + 0.5)))
             diff = max(float(np.abs(a - b).max()) for a, b in zip(ko[:7], no[:7]))
             same_first = bool(np.array_equal(ko[7], no[7]))
@@ -238,8 +246,8 @@ def run(quick: bool, out: dict) -> list[Table]:
         "Moving obstacles: 0.8 m squares at 0.2–0.4 m/s, 1.5–8 m from the robot (all within reach), predictive "
         "(centre + velocity·t per pose, dyn_mode 2).",
         f"Per-call times: {runs} timed batches (each ≥ 30 ms of back-to-back calls) after a warm-up batch.",
-        f"Call floor (no rollout work, same 27 arguments): numba's dispatch {floor['dispatch_s'] * 1e6:.2f} µs; "
-        f"with the kernel's 9 output arrays allocated and returned {floor['dispatch_and_outputs_s'] * 1e6:.2f} µs.",
+        f"Call floor (no rollout work, same 13 arguments): numba's dispatch {floor['dispatch_s'] * 1e6:.2f} µs; "
+        f"with the kernel's outputs allocated and returned {floor['dispatch_and_outputs_s'] * 1e6:.2f} µs.",
         "numpy reference checked against the kernel in every setting: all gaps and end poses agree to "
         f"{max(c['max_abs_diff'] for c in checks):.1e} m, first-contact indices identical.",
         "python-motion-planning: DWA._evaluate_trajectories (its DiffDriveRobot model, ESDF clearance, scoring "

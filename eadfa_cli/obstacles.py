@@ -7,6 +7,9 @@ Motions:
   waypoints  along ``points`` at ``speed``; ``loop`` returns to the first point, else it stops at the last
 Seeded jitter (SPEC §8) perturbs the start position (±``jitter_pos`` m per axis) and the speed
 (±``jitter_speed`` fraction) of every obstacle, deterministically from the seed.
+
+Positions are computed in one place, ``kernels.world.obstacle_position``, from the motion arrays
+built here.
 """
 
 from __future__ import annotations
@@ -16,72 +19,66 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .kernels.layouts import LEG, MOTION, MOTION_KINDS, OBSTACLE_STATE
+
 
 @dataclass(frozen=True)
-class MovingObstacle:
-    kind: str  # linear | pingpong | waypoints
-    points: np.ndarray  # (k, 2): linear: [start]; pingpong: [a, b]; waypoints: the polyline
-    speed: float  # m/s (linear: |velocity|)
-    direction: np.ndarray  # linear: unit velocity direction
-    size: float = 0.8  # side of the square, m
-    stop_time: float = math.inf  # linear: s
-    loop: bool = True  # waypoints
-    start_time: float = 0.0  # s: the obstacle stays at its first point until then
-    name: str = ""
+class MovingObstacles:
+    """The run's moving obstacles: their motions as the kernels read them, with names and sizes.
 
-    def __post_init__(self):
-        # the legs of the path, computed once: position(t) is called twice per control step
-        pts = self.points
-        if self.kind == "pingpong":
-            pts = np.vstack([pts[0], pts[1], pts[0]])
-        elif self.kind == "waypoints" and self.loop:
-            pts = np.vstack([pts, pts[:1]])
-        seg = np.diff(pts, axis=0)
-        lens = np.hypot(seg[:, 0], seg[:, 1])
-        object.__setattr__(self, "_leg_pts", pts.tolist())
-        object.__setattr__(self, "_leg_lens", lens.tolist())
-        object.__setattr__(self, "_total", float(lens.sum()))
+    ``motions`` (K,) ``layouts.MOTION``; ``legs`` ``layouts.LEG`` rows, the polylines.
+    """
+
+    motions: np.ndarray
+    legs: np.ndarray
+    names: tuple[str, ...]
+
+    def __len__(self) -> int:
+        return len(self.motions)
 
     @property
-    def half(self) -> float:
-        return 0.5 * self.size
+    def sizes(self) -> list[float]:
+        """Side of each square, m."""
+        return [2.0 * float(h) for h in self.motions["half"]]
 
-    def position(self, t: float) -> tuple[float, float]:
-        """Centre at time t (s)."""
-        t = max(0.0, t - self.start_time)
-        if self.kind == "linear":
-            t = min(t, self.stop_time)
-            d = self.speed * t
-            p = self._leg_pts[0]
-            return p[0] + float(self.direction[0]) * d, p[1] + float(self.direction[1]) * d
-        pts, lens, total = self._leg_pts, self._leg_lens, self._total
-        if total == 0.0 or self.speed == 0.0:
-            return pts[0][0], pts[0][1]
-        s = self.speed * t
-        if self.kind == "pingpong" or self.loop:
-            s = math.fmod(s, total)
-        elif s >= total:
-            return pts[-1][0], pts[-1][1]
-        for k, ln in enumerate(lens):
-            if s <= ln or k == len(lens) - 1:
-                f = 0.0 if ln == 0 else min(1.0, s / ln)
-                a, b = pts[k], pts[k + 1]
-                return a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])
-            s -= ln
-        return pts[-1][0], pts[-1][1]  # pragma: no cover
+    def states(self, t: float, out: np.ndarray | None = None) -> np.ndarray:
+        """Every obstacle's centre, velocity and half side at time t (``layouts.OBSTACLE_STATE``)."""
+        from .kernels.world import obstacle_states
 
-    def velocity(self, t: float, eps: float = 1e-3) -> tuple[float, float]:
-        """Velocity at time t (m/s), a finite difference of ``position`` (exact on straight legs)."""
-        a = self.position(t)
-        b = self.position(t + eps)
-        return (b[0] - a[0]) / eps, (b[1] - a[1]) / eps
+        out = np.zeros(len(self), OBSTACLE_STATE) if out is None else out
+        obstacle_states(self.motions, self.legs, float(t), out)
+        return out
+
+    def position(self, i: int, t: float) -> tuple[float, float]:
+        """Centre of obstacle i at time t (m)."""
+        from .kernels.world import obstacle_position
+
+        x, y = obstacle_position(self.motions, self.legs, int(i), float(t))
+        return float(x), float(y)
+
+    def track(self, times: np.ndarray) -> np.ndarray:
+        """Centres at each of ``times``: (len(times), K, 2)."""
+        from .kernels.world import obstacle_track
+
+        return obstacle_track(self.motions, self.legs, np.ascontiguousarray(times, dtype=np.float64))
 
 
-def build_obstacles(configs, seed: int | None, jitter: bool, jitter_pos: float, jitter_speed: float):
-    """MovingObstacle list from ``ObstacleConfig`` models, jittered by ``seed`` when asked."""
+def _polyline(kind: str, pts: np.ndarray, loop: bool) -> np.ndarray:
+    """The points an obstacle travels through: pingpong a, b, a; looping waypoints back to the first."""
+    if kind == "pingpong":
+        return np.vstack([pts[0], pts[1], pts[0]])
+    if kind == "waypoints" and loop:
+        return np.vstack([pts, pts[:1]])
+    return pts
+
+
+def build_obstacles(configs, seed: int | None, jitter: bool, jitter_pos: float, jitter_speed: float) -> MovingObstacles:
+    """``MovingObstacles`` from ``ObstacleConfig`` models, jittered by ``seed`` when asked."""
     rng = np.random.default_rng(seed) if jitter else None
     draws: dict[str, tuple[np.ndarray, float]] = {}  # group -> (shift, speed factor)
-    out = []
+    motions = np.zeros(len(configs), MOTION)
+    legs: list[tuple[float, float, float]] = []
+    names = []
     for i, c in enumerate(configs):
         pts = np.array(c.points if c.kind != "linear" else [c.start], dtype=np.float64)
         speed = c.speed
@@ -95,10 +92,8 @@ def build_obstacles(configs, seed: int | None, jitter: bool, jitter_pos: float, 
                 d = float(np.dot(np.array(c.stop_at) - pts[0], direction))
                 stop_time = min(stop_time, max(0.0, d / speed))
         if rng is not None:
-            # one draw per obstacle, or per group: a group (e.g. the four squares shuttling in
-            # phase in the 30x30 S2 corridor) is one coordinated system, so it is shifted and
-            # sped up as a whole; independent speed draws desynchronised its members, and within
-            # a minute two of them closed the gap the scenario leaves between them
+            # one draw per obstacle, or one per group: a group (squares shuttling in phase) is one
+            # coordinated system, shifted and sped up as a whole, so its members keep their spacing
             if c.group is not None and c.group in draws:
                 shift, factor = draws[c.group]
             else:
@@ -108,38 +103,19 @@ def build_obstacles(configs, seed: int | None, jitter: bool, jitter_pos: float, 
                     draws[c.group] = (shift, factor)
             pts = pts + shift
             speed *= factor
-            if c.kind == "linear" and math.isfinite(stop_time):
+            if c.kind == "linear" and math.isfinite(stop_time) and c.stop_at is not None and speed > 0:
                 # keep the stop *point* where it was meant to be, not the stop time
-                if c.stop_at is not None and speed > 0:
-                    stop_time = max(0.0, float(np.dot(np.array(c.stop_at) - pts[0], direction)) / speed)
-        out.append(MovingObstacle(kind=c.kind, points=pts, speed=speed, direction=direction, size=c.size,
-                                  stop_time=stop_time, loop=c.loop, start_time=c.start_time,
-                                  name=c.name or f"obstacle {i + 1}"))
-    return out
-
-
-def state_arrays(obstacles, t: float):
-    """(x, y, vx, vy, half) float64 arrays at time t, for the kernels."""
-    k = len(obstacles)
-    arr = np.zeros((5, k))
-    for i, o in enumerate(obstacles):
-        arr[0, i], arr[1, i] = o.position(t)
-        arr[2, i], arr[3, i] = o.velocity(t)
-        arr[4, i] = o.half
-    return arr[0].copy(), arr[1].copy(), arr[2].copy(), arr[3].copy(), arr[4].copy()
-
-
-def obstacle_arrays(obstacles):
-    """The obstacles as the arrays of ``kernels.step`` (``of`` (K, 11), ``legs`` (L, 3)): the very
-    leg points, leg lengths and totals ``MovingObstacle.position`` uses, so positions agree bitwise."""
-    kinds = {"linear": 0.0, "pingpong": 1.0, "waypoints": 2.0}
-    of = np.zeros((len(obstacles), 11))
-    rows: list[list[float]] = []
-    for i, o in enumerate(obstacles):
-        pts, lens = o._leg_pts, o._leg_lens
-        of[i] = (kinds[o.kind], o.speed, float(o.direction[0]), float(o.direction[1]), o.stop_time, o.start_time,
-                 1.0 if o.loop else 0.0, o._total, o.half, len(rows), len(pts))
-        for j, p in enumerate(pts):
-            rows.append([p[0], p[1], lens[j] if j < len(lens) else 0.0])
-    legs = np.array(rows, dtype=np.float64).reshape(len(rows), 3)
-    return of, legs
+                stop_time = max(0.0, float(np.dot(np.array(c.stop_at) - pts[0], direction)) / speed)
+        line = _polyline(c.kind, pts, c.loop)
+        seg = np.diff(line, axis=0)
+        lengths = np.hypot(seg[:, 0], seg[:, 1])
+        m = motions[i]
+        m["kind"], m["speed"] = MOTION_KINDS.index(c.kind), speed
+        m["dir_x"], m["dir_y"] = direction
+        m["stop_time"], m["start_time"], m["loop"] = stop_time, c.start_time, c.loop
+        m["total"], m["half"] = float(lengths.sum()), 0.5 * c.size
+        m["first_leg"], m["n_points"] = len(legs), len(line)
+        for j, p in enumerate(line):
+            legs.append((float(p[0]), float(p[1]), float(lengths[j]) if j < len(lengths) else 0.0))
+        names.append(c.name or f"obstacle {i + 1}")
+    return MovingObstacles(motions=motions, legs=np.array(legs, dtype=LEG).reshape(len(legs)), names=tuple(names))

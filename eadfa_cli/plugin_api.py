@@ -4,7 +4,8 @@ A plugin is a small class registered with ``@register(kind, name)`` (see ``regis
 its parameters as a pydantic model ``Params`` (defaults, units in ``json_schema_extra``); the core
 validates a config's ``params`` table against it and passes the instance to ``__init__``.
 
-Kinds in this release:
+Kinds in this release: ``optimizer``, ``evaluator`` (a term of the DWA objective) and
+``weighting`` (the safety weight); their base classes below say what each must do.
 
 ``optimizer`` — a global-path optimiser. One method, ``optimise(points, ctx) -> points``:
     ``points`` is an (n, 2) float array of world coordinates (m), Start first, Target last;
@@ -95,7 +96,7 @@ class Plugin:
 
 @dataclass(frozen=True)
 class Candidates:
-    """One control step's rollouts (arrays of length nc; see kernels/rollout.py)."""
+    """One control step's rollouts, as columns (length nc; ``kernels.layouts.CANDIDATE``)."""
 
     v: np.ndarray  # m/s
     w: np.ndarray  # rad/s
@@ -105,6 +106,20 @@ class Candidates:
     static_gap: np.ndarray
     dynamic_gap: np.ndarray
     first_contact: np.ndarray  # pose index of the first contact, -1 = none
+    #: the same rollouts as the kernels' structured array (built from the columns when absent)
+    records: np.ndarray | None = dc_field(default=None, repr=False, compare=False)
+
+    def as_records(self) -> np.ndarray:
+        """The candidates as a ``layouts.CANDIDATE`` array, the input of the kernel terms."""
+        if self.records is not None:
+            return self.records
+        from .kernels.layouts import CANDIDATE
+
+        out = np.zeros(len(self.v), CANDIDATE)
+        for name in ("v", "w", "end_gap", "min_gap", "static_gap", "dynamic_gap", "first_contact"):
+            out[name] = getattr(self, name)
+        out["end_x"], out["end_y"], out["end_theta"] = self.end[:, 0], self.end[:, 1], self.end[:, 2]
+        return out
 
 
 @dataclass(frozen=True)
@@ -124,9 +139,16 @@ class Evaluator(Plugin):
     The core normalises every term by its sum over the admissible candidates, multiplies by the
     configured weight (``local_planner.weights``; the ``safety`` weight comes from the weighting
     plugin) and sums; zero-weight terms are skipped.
+
+    ``kernel_term``: the name of a built-in scorer term (``heading``, ``safety``, ``velocity``;
+    ``kernels/scoring.py``) when the plugin *is* that term. The scorer then computes the column
+    in its kernel and never calls ``raw``; the built-in plugins' ``raw`` calls the same kernel
+    function, so the two cannot differ. A plugin of its own leaves it ``None``: its ``raw`` runs
+    in Python on the step's rollouts and the result enters the scorer as one more column.
     """
 
     plugin_kind: ClassVar[str] = "evaluator"
+    kernel_term: ClassVar[str | None] = None
 
     def raw(self, cands: Candidates, ctx: StepContext) -> np.ndarray:  # pragma: no cover
         raise NotImplementedError
@@ -135,8 +157,9 @@ class Evaluator(Plugin):
 class Weighting(Plugin):
     """Base of ``weighting`` plugins: the safety weight for this step.
 
-    ``beta(beta0, rho) -> beta`` where ``rho`` is the obstacle occupancy (0..1, a float or a
-    per-candidate array) of SPEC §4.4.
+    ``beta(beta0, rho) -> beta`` where ``rho`` is the obstacle occupancy of SPEC §4.4 (0..1): a
+    float (one value per step, ``rho_mode = "trajectory-end"``) or a per-candidate array
+    (``"per-candidate"``), and beta is of the same shape.
     """
 
     plugin_kind: ClassVar[str] = "weighting"

@@ -20,15 +20,14 @@ def run_summary(run, scn: Scenario) -> dict:
     """The one-object JSON of ``eadfa simulate --json`` (SPEC §7 metrics)."""
     return {"version": __version__, "config_hash": config_hash(scn), "scenario": scn.name,
             "planner": scn.planner, "safety_form": scn.local_planner.safety_form, "seed": run.seed,
-            **run.metrics, "events": run.events}
+            **run.metrics.as_dict(), "events": run.events}
 
 
 def run_record(run, scn: Scenario, map_path: str) -> dict:
     return {"format": FORMAT, **run_summary(run, scn), "map_file": str(map_path),
-            "steps": {k: np.asarray(v).tolist() for k, v in run.steps.items()},
+            "steps": {name: run.steps[name].tolist() for name in run.steps.dtype.names},
             "obstacles": np.asarray(run.obstacles).tolist(), "obstacle_sizes": run.obstacle_sizes,
-            "global_paths": [np.asarray(p).tolist() for p in run.global_paths], "config": run.config,
-            **run.extra}
+            "global_paths": [np.asarray(p).tolist() for p in run.global_paths], "config": run.config}
 
 
 def save_run(path, run, scn: Scenario, map_path: str) -> None:

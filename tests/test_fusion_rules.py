@@ -1,19 +1,17 @@
 """ea-dfa+'s rules beyond the paper, one by one: goal visibility, the replan round moving squares,
-turning toward a goal behind, escaping a contact; and grouped jitter of moving obstacles."""
+turning toward a goal behind, escaping a contact."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from eadfa_cli.config import PRESETS, LocalPlannerConfig, ObstacleConfig, RobotConfig, parse_override
+from eadfa_cli.config import PRESETS, LocalPlannerConfig, RobotConfig, parse_override
+from eadfa_cli.kernels.layouts import OBSTACLE_STATE
 from eadfa_cli.local_planner import LocalPlanner
-from eadfa_cli.obstacles import build_obstacles
-from eadfa_cli.sim import _advance_goal, _grid_with_obstacles
+from eadfa_cli.sim.goals import advance_goal, grid_with_obstacles
 from eadfa_cli.types import Grid
 
-NO_DYN = tuple(np.zeros(0) for _ in range(5))
+NO_DYN = np.zeros(0, OBSTACLE_STATE)
 
 
 def open_grid(n=12):
@@ -25,17 +23,18 @@ def open_grid(n=12):
 def test_passed_transition_point_is_kept_while_the_next_one_is_behind_a_wall():
     # path (1,1) -> (5,1) -> (5,9); the robot at (6,2) is "past" P1 along the incoming segment
     path = np.array([[1.0, 1.0], [5.0, 1.0], [5.0, 9.0]])
-    assert _advance_goal(path, 1, 6.0, 2.0, 1.0) == 2  # SPEC §5.3 rule alone advances
-    assert _advance_goal(path, 1, 6.0, 2.0, 1.0, visible=lambda p: False) == 1
-    assert _advance_goal(path, 1, 6.0, 2.0, 1.0, visible=lambda p: True) == 2
+    assert advance_goal(path, 1, 6.0, 2.0, 1.0) == 2  # SPEC §5.3 rule alone advances
+    assert advance_goal(path, 1, 6.0, 2.0, 1.0, visible=lambda p: False) == 1
+    assert advance_goal(path, 1, 6.0, 2.0, 1.0, visible=lambda p: True) == 2
     # near P1 the switch radius still advances, seen or not
-    assert _advance_goal(path, 1, 5.0, 1.5, 1.0, visible=lambda p: False) == 2
+    assert advance_goal(path, 1, 5.0, 1.5, 1.0, visible=lambda p: False) == 2
 
 
 def test_replan_grid_blocks_the_squares_but_not_the_robot():
     grid = Grid(occ=open_grid(), res=1.0)
-    dyn = (np.array([5.5, 2.2]), np.array([5.5, 2.2]), np.zeros(2), np.zeros(2), np.array([0.4, 0.4]))
-    g2 = _grid_with_obstacles(grid, dyn, 2.5, 2.5, 0.4)
+    dyn = np.zeros(2, OBSTACLE_STATE)
+    dyn[0], dyn[1] = (5.5, 5.5, 0.0, 0.0, 0.4), (2.2, 2.2, 0.0, 0.0, 0.4)
+    g2 = grid_with_obstacles(grid, dyn, 2.5, 2.5, 0.4)
     assert g2.occ[5, 5] == 1 and g2.occ[5, 4] == 0
     assert g2.occ[2, 2] == 0  # the square at (2.2, 2.2) overlaps the robot's own cell: kept free
     assert grid.occ[5, 5] == 0  # the static grid is untouched
@@ -49,11 +48,11 @@ def planner(**lp):
 def test_a_goal_behind_the_robot_is_met_by_turning_slowly():
     lp, _ = planner(turn_in_place_deg=90.0, turn_speed=0.1)
     state = (10.0, 10.0, 0.0, 0.3, 0.0)  # heading east at 0.3 m/s
-    dec, ex, _ = lp.evaluate(state, (5.0, 10.0), (5.0, 10.0), NO_DYN, (10.0, 10.0), explain=True)
+    dec, ex, _ = lp.explain(state, (5.0, 10.0), (5.0, 10.0), NO_DYN, (10.0, 10.0))
     window_min = float(ex.v.min())
     assert dec.v <= max(0.1, window_min) + 1e-12
     off, _ = planner()
-    dec2, _, _ = off.evaluate(state, (5.0, 10.0), (5.0, 10.0), NO_DYN, (10.0, 10.0))
+    dec2 = off.decide(state, (5.0, 10.0), (5.0, 10.0), NO_DYN, (10.0, 10.0))
     assert dec2.v > dec.v  # without the rule it keeps its speed
 
 
@@ -62,20 +61,9 @@ def test_a_robot_already_touching_moves_out_instead_of_freezing():
     # standing against the top border wall (y = 19), 0.05 m inside it, facing east along it:
     # every rollout starts in contact and the first poses of all are equally deep
     state = (10.0, 18.65, 0.0, 0.0, 0.0)
-    dec, ex, _ = lp.evaluate(state, (15.0, 18.0), (15.0, 18.0), NO_DYN, (10.0, 18.65), explain=True)
+    dec, ex, _ = lp.explain(state, (15.0, 18.0), (15.0, 18.0), NO_DYN, (10.0, 18.65))
     assert not ex.admissible.any()
     assert dec.v > 0.0 and dec.w < 0.0  # moves off, turning away from the wall (the old ranking took v = 0)
-
-
-def test_group_members_share_their_jitter_draws():
-    cfgs = [ObstacleConfig(kind="pingpong", points=[[1.0, 1.0], [1.0, 3.0]], speed=0.4, group="g"),
-            ObstacleConfig(kind="pingpong", points=[[2.0, 1.0], [2.0, 3.0]], speed=0.4, group="g"),
-            ObstacleConfig(kind="pingpong", points=[[3.0, 1.0], [3.0, 3.0]], speed=0.4)]
-    a, b, c = build_obstacles(cfgs, 7, True, 0.1, 0.05)
-    assert a.speed == b.speed and np.allclose(a.points - [[1, 1], [1, 3]], b.points - [[2, 1], [2, 3]])
-    assert c.speed != a.speed
-    for t in (0.0, 13.7, 61.2):
-        assert math.isclose(a.position(t)[1], b.position(t)[1])
 
 
 def test_ea_dfa_plus_preset_switches_the_rules_on_and_ea_dfa_does_not():

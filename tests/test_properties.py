@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 from eadfa_cli.config import RobotConfig, load_scenario
 from eadfa_cli.global_planner import astar_points, build_chain, path_stats
 from eadfa_cli.kernels.astar import astar_grid
+from eadfa_cli.kernels.layouts import OBSTACLE_STATE
 from eadfa_cli.maps import clearance_field, load_map
 from eadfa_cli.plugin_api import OptimiseContext
 from eadfa_cli.types import Grid
@@ -105,7 +106,10 @@ def squares(draw, grid):
     ys = [draw(st.floats(0.0, h)) for _ in range(k)]
     vx = [draw(st.floats(-0.5, 0.5)) for _ in range(k)]
     vy = [draw(st.floats(-0.5, 0.5)) for _ in range(k)]
-    return tuple(np.array(a, dtype=np.float64) for a in (xs, ys, vx, vy, [0.4] * k))
+    out = np.zeros(k, OBSTACLE_STATE)
+    for i in range(k):
+        out[i] = (xs[i], ys[i], vx[i], vy[i], 0.4)
+    return out
 
 
 @given(grids(max_side=12), robot_states(), st.floats(-math.pi, math.pi), st.sampled_from(sorted(PLANNERS)),
@@ -121,8 +125,8 @@ def test_dwa_window_and_chosen_command_respect_the_limits(case, vw, theta, name,
     x, y = grid.cell_centre(s[1], s[0])
     v, w = vw
     dyn = data.draw(squares(grid))
-    dec, ex, _ = planner.evaluate((x, y, theta, v, w), grid.cell_centre(g[1], g[0]), grid.cell_centre(g[1], g[0]),
-                                  dyn, (x, y), explain=True)
+    dec, ex, _ = planner.explain((x, y, theta, v, w), grid.cell_centre(g[1], g[0]), grid.cell_centre(g[1], g[0]),
+                                 dyn, (x, y))
     dv, dw = rb.a_v * lp.dt + 1e-9, math.radians(rb.a_w_deg) * lp.dt + 1e-9
     assert np.all(ex.v >= rb.v_min - 1e-12) and np.all(ex.v <= rb.v_max + 1e-12)
     assert np.all(np.abs(ex.v - v) <= dv) and np.all(np.abs(ex.w - w) <= dw)
@@ -157,7 +161,7 @@ def test_simulation_is_deterministic_for_a_seed(case, seed, name):
     b = simulate(scn, grid, seed=seed)
     for key in ("x", "y", "v", "w"):
         assert np.array_equal(a.steps[key], b.steps[key])
-    assert a.metrics["outcome"] == b.metrics["outcome"]
+    assert a.metrics.outcome == b.metrics.outcome
 
 
 @given(grids())

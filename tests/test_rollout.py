@@ -10,22 +10,29 @@ import reference_dwa as ref
 from conftest import random_occ
 
 from eadfa_cli.kernels import rollout as ro
+from eadfa_cli.kernels.layouts import OBSTACLE_STATE, WINDOW, one
 
 DEG = math.pi / 180.0
 PAPER = dict(v_min=0.0, v_max=0.8, w_max=40 * DEG, a_v=0.2, a_w=50 * DEG, v_res=0.01, w_res=1 * DEG)
 FIELDS = ("v", "w", "end", "end_gap", "min_gap", "static_gap", "dynamic_gap", "first_contact", "traj")
 
 
+def squares(obstacles):
+    """(x, y, vx, vy, half) tuples as the kernels' OBSTACLE_STATE array."""
+    out = np.zeros(len(obstacles), OBSTACLE_STATE)
+    for i, o in enumerate(obstacles):
+        out[i] = tuple(o)
+    return out
+
+
 def run(occ, res, ox, oy, state, limits, dt, predict_time, radius, cap, obstacles=(), mode=0,
         want_traj=True):
-    obs = np.asarray(obstacles, float).reshape(-1, 5)
-    cols = [np.ascontiguousarray(obs[:, k]) for k in range(5)]
-    lim = limits
-    out = ro.dwa_rollouts(occ, res, ox, oy, *state,
-                          lim["v_min"], lim["v_max"], lim["w_max"], lim["a_v"], lim["a_w"],
-                          lim["v_res"], lim["w_res"], dt, predict_time, radius, cap,
-                          *cols, mode, want_traj)
-    return dict(zip(FIELDS, out))
+    window = one(WINDOW, **limits, dt=dt, predict_time=predict_time, radius=radius, cap=cap)
+    cands, traj = ro.dwa_rollouts(occ, res, ox, oy, window, *state, squares(obstacles), mode, want_traj)
+    out = {k: np.ascontiguousarray(cands[k]) for k in FIELDS if k in cands.dtype.names}
+    out["end"] = np.column_stack([cands["end_x"], cands["end_y"], cands["end_theta"]])
+    out["traj"] = traj
+    return out
 
 
 def twin(occ, res, ox, oy, state, limits, dt, predict_time, radius, cap, obstacles=(), mode=0):
@@ -128,8 +135,6 @@ def scalar_loop(occ, res, ox, oy, state, limits, dt, predict_time, radius, cap, 
     (the kernel before it was vectorised): the vectorised kernel must match it to the last bit."""
     from eadfa_cli.kernels.geometry import border_dist
 
-    obs = np.asarray(obstacles, float).reshape(-1, 5)
-    dx, dy, dvx, dvy, dh = (np.ascontiguousarray(obs[:, k]) for k in range(5))
     x, y, theta, v_c, w_c = state
     vs = ro.window_samples(v_c, limits["v_min"], limits["v_max"], limits["a_v"], dt, limits["v_res"])
     ws = ro.window_samples(w_c, -limits["w_max"], limits["w_max"], limits["a_w"], dt, limits["w_res"])
@@ -138,7 +143,7 @@ def scalar_loop(occ, res, ox, oy, state, limits, dt, predict_time, radius, cap, 
     d0 = ro.static_clearance(occ, res, ox, oy, x, y, cap)
     v_abs = float(np.max(np.abs(vs)))
     near, m, reach = ro.local_squares(occ, res, ox, oy, x, y, v_abs, n, dt, cap)
-    dyn = ro.nearby_dynamic(x, y, reach, n * dt, dx, dy, dvx, dvy, dh, mode)
+    dyn = ro.nearby_dynamic(x, y, reach, n * dt, squares(obstacles), mode)
     use_dyn = mode != 0 and dyn.shape[0] > 0
     out = {k: [] for k in FIELDS}
     for v in vs:

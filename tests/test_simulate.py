@@ -108,4 +108,4 @@ def test_bad_simulate_inputs(cli):
 
 def test_wall_time_guard_ends_a_run():
     scn, _, r = run(SCEN, "sim.wall_time_limit=0.001")
-    assert r.metrics["outcome"] == "wall_time" and not r.metrics["reached"]
+    assert r.metrics.outcome == "wall_time" and not r.metrics.reached

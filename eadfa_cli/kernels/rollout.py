@@ -30,6 +30,7 @@ import numpy as np
 
 from ._jit import njit
 from .geometry import border_dist, point_box_dist
+from .layouts import CANDIDATE
 
 
 @njit
@@ -169,21 +170,23 @@ def squares_clearance(sq, px, py, best):
 
 
 @njit
-def nearby_dynamic(px, py, reach, horizon, dyn_x, dyn_y, dyn_vx, dyn_vy, dyn_h, dyn_mode):
-    """The dynamic squares that can come within ``reach`` of (px, py) over ``horizon`` seconds
-    (mode 2; mode 1: as they stand), compacted into a (k, 5) array x, y, vx, vy, h."""
-    k_all = dyn_x.shape[0]
+def nearby_dynamic(px, py, reach, horizon, dyn, dyn_mode):
+    """The moving squares of ``dyn`` (``layouts.OBSTACLE_STATE``) that can come within ``reach``
+    of (px, py) over ``horizon`` seconds (mode 2; mode 1: as they stand), compacted into a (k, 5)
+    array x, y, vx, vy, half."""
+    k_all = dyn.shape[0]
     out = np.empty((k_all, 5))
     m = 0
     for k in range(k_all):
-        h = dyn_h[k]
-        travel = math.hypot(dyn_vx[k], dyn_vy[k]) * horizon if dyn_mode == 2 else 0.0
-        d = point_box_dist(px, py, dyn_x[k] - h, dyn_y[k] - h, dyn_x[k] + h, dyn_y[k] + h)
+        o = dyn[k]
+        h = o.half
+        travel = math.hypot(o.vx, o.vy) * horizon if dyn_mode == 2 else 0.0
+        d = point_box_dist(px, py, o.x - h, o.y - h, o.x + h, o.y + h)
         if d <= reach + travel * (1.0 + 1e-9) + 1e-9:
-            out[m, 0] = dyn_x[k]
-            out[m, 1] = dyn_y[k]
-            out[m, 2] = dyn_vx[k]
-            out[m, 3] = dyn_vy[k]
+            out[m, 0] = o.x
+            out[m, 1] = o.y
+            out[m, 2] = o.vx
+            out[m, 3] = o.vy
             out[m, 4] = h
             m += 1
     return out[:m]
@@ -307,31 +310,22 @@ def sqrt_le_bound(r):
 
 
 @njit
-def dwa_rollouts(occ, res, ox, oy,
-                 x, y, theta, v_c, w_c,
-                 v_min, v_max, w_max, a_v, a_w, v_res, w_res, dt, predict_time,
-                 radius, cap,
-                 dyn_x, dyn_y, dyn_vx, dyn_vy, dyn_h, dyn_mode,
-                 want_traj):
+def dwa_rollouts(occ, res, ox, oy, window, x, y, theta, v_c, w_c, dyn, dyn_mode, want_traj):
     """Sample the dynamic window at state (x, y, theta, v_c, w_c) and roll out every (v, w).
 
-    Inputs: map ``occ, res, ox, oy`` (m); state in m, m, rad, m/s, rad/s; limits ``v_min, v_max``
-    (m/s), ``w_max`` (rad/s, the window is symmetric ``[-w_max, w_max]``), ``a_v`` (m/s^2),
-    ``a_w`` (rad/s^2), resolutions ``v_res`` (m/s), ``w_res`` (rad/s); ``dt``, ``predict_time``
-    (s); robot ``radius`` (m); ``cap`` (m, > radius): clearances are exact below it and saturate
-    at it, and no static scan looks further. Dynamic obstacles: float64 arrays (K may be 0) of
-    centres ``dyn_x, dyn_y`` at the current time (m), velocities ``dyn_vx, dyn_vy`` (m/s) and half
-    sides ``dyn_h`` (m) of axis-aligned squares; ``dyn_mode`` 0 = ignore them, 1 = at their current
-    centres for every pose, 2 = predictive (centre + velocity * t_j at pose j).
-    ``want_traj``: also fill the trajectories; otherwise ``traj`` has 0 rows.
+    Inputs: map ``occ, res, ox, oy`` (m); ``window`` a one-element ``layouts.WINDOW`` array (the
+    limits, accelerations, resolutions, dt, predict_time, the robot's radius and the clearance
+    ``cap``: clearances are exact below it and saturate at it, and no static scan looks further;
+    the turn window is symmetric, ``[-w_max, w_max]``); state in m, m, rad, m/s, rad/s; ``dyn``
+    the moving squares (``layouts.OBSTACLE_STATE``, may be empty) at the current time;
+    ``dyn_mode`` 0 = ignore them, 1 = at their current centres for every pose, 2 = predictive
+    (centre + velocity * t_j at pose j). ``want_traj``: also fill the trajectories; otherwise
+    ``traj`` has 0 rows.
 
-    Returns, per candidate i (order: v outer, w inner, both ascending):
-    ``v (nc,), w (nc,), end (nc, 3)`` pose n as x, y, theta; ``end_gap (nc,)`` gap at pose n
-    (static and dynamic together); ``min_gap (nc,)`` minimum gap over poses 1..n;
-    ``static_gap, dynamic_gap (nc,)`` the same minimum against static cells + border only and
-    against dynamic squares only (``cap - radius`` when none within cap); ``first_contact
-    (nc,) int64`` the first pose j in 1..n with gap <= 0, else -1; ``traj (nc or 0, n+1, 3)``
-    poses 0..n, so ``traj[i, first_contact[i]]`` is the contact pose.
+    Returns ``(cands, traj)``: ``cands`` one ``layouts.CANDIDATE`` per (v, w) (order: v outer, w
+    inner, both ascending), ``traj (nc or 0, n+1, 3)`` poses 0..n, so
+    ``traj[i, cands[i].first_contact]`` is the contact pose. A gap is ``cap - radius`` when nothing
+    is within cap.
 
     Speed (no result depends on it, to the last bit; ``tests/test_rollout.py`` holds it to the
     plain per-pose loop over ``squares_clearance`` / ``static_clearance`` /
@@ -349,25 +343,28 @@ def dwa_rollouts(occ, res, ox, oy,
       ``static_clearance`` instead, capped before the end pose at the rollout's running minimum
       (only a smaller value can change an output) and at the 1-Lipschitz bound
       ``d0 + |p_j - p_0|`` from the clearance ``d0`` of the current pose.
-    - Dynamic squares that cannot come within ``cap`` of any pose are dropped once per call;
+    - Moving squares that cannot come within ``cap`` of any pose are dropped once per call;
       at each pose the same ``_prune`` keeps those that can be nearest.
     - No square root per pose: the minima over the poses are kept on squared distances (min
       commutes with the monotone sqrt) and the contact test compares with
       ``sqrt_le_bound(radius)``; the square roots are taken once per candidate at the end.
     """
-    vs = window_samples(v_c, v_min, v_max, a_v, dt, v_res)
-    ws = window_samples(w_c, -w_max, w_max, a_w, dt, w_res)
-    n = n_poses(predict_time, dt)
+    p = window[0]
+    v_min = p.v_min
+    v_max = p.v_max
+    w_max = p.w_max
+    a_v = p.a_v
+    a_w = p.a_w
+    dt = p.dt
+    radius = p.radius
+    cap = p.cap
+    vs = window_samples(v_c, v_min, v_max, a_v, dt, p.v_res)
+    ws = window_samples(w_c, -w_max, w_max, a_w, dt, p.w_res)
+    n = n_poses(p.predict_time, dt)
     nv = vs.shape[0]
     nw = ws.shape[0]
     nc = nv * nw
-    out_v = np.empty(nc)
-    out_w = np.empty(nc)
-    end = np.empty((nc, 3))
-    end_gap = np.empty(nc)
-    min_gap = np.empty(nc)
-    static_gap = np.empty(nc)
-    dynamic_gap = np.empty(nc)
+    cands = np.empty(nc, CANDIDATE)
     first_contact = np.full(nc, -1, np.int64)
     traj = np.empty((nc if want_traj else 0, n + 1, 3))
     tol = 1e-9
@@ -381,9 +378,9 @@ def dwa_rollouts(occ, res, ox, oy,
     use_list = m >= 0
     # d0 == cap means "cap or more"; the bound d0 + |p - p0| is then >= cap and never binds
     d0 = cap if use_list else static_clearance(occ, res, ox, oy, x, y, cap)
-    dyn = nearby_dynamic(x, y, reach, n * dt, dyn_x, dyn_y, dyn_vx, dyn_vy, dyn_h, dyn_mode)
-    use_dyn = dyn_mode != 0 and dyn.shape[0] > 0
-    k_dyn = dyn.shape[0] if use_dyn else 0
+    near_dyn = nearby_dynamic(x, y, reach, n * dt, dyn, dyn_mode)
+    use_dyn = dyn_mode != 0 and near_dyn.shape[0] > 0
+    k_dyn = near_dyn.shape[0] if use_dyn else 0
 
     # headings per w, steps per v; the rows of the smallest and largest step bound every pose
     th_w = np.full(nw, theta)
@@ -476,9 +473,9 @@ def dwa_rollouts(occ, res, ox, oy,
         if use_dyn:
             t = j * dt if dyn_mode == 2 else 0.0
             for k in range(k_dyn):
-                cx = dyn[k, 0] + dyn[k, 2] * t
-                cy = dyn[k, 1] + dyn[k, 3] * t
-                h = dyn[k, 4]
+                cx = near_dyn[k, 0] + near_dyn[k, 2] * t
+                cy = near_dyn[k, 1] + near_dyn[k, 3] * t
+                h = near_dyn[k, 4]
                 box[k, 0] = cx - h
                 box[k, 1] = cy - h
                 box[k, 2] = cx + h
@@ -507,17 +504,39 @@ def dwa_rollouts(occ, res, ox, oy,
     for iv in range(nv):
         for iw in range(nw):
             i = iv * nw + iw
-            out_v[i] = vs[iv]
-            out_w[i] = ws[iw]
-            end[i, 0] = px[i]
-            end[i, 1] = py[i]
-            end[i, 2] = th_w[iw]
+            c = cands[i]
+            c.v = vs[iv]
+            c.w = ws[iw]
+            c.end_x = px[i]
+            c.end_y = py[i]
+            c.end_theta = th_w[iw]
             ds = math.sqrt(b2[i]) if b2[i] < q[i] * q[i] else q[i]
             dd = math.sqrt(b2d[i]) if b2d[i] < cap2 else cap
             s_min = min(min_q[i], math.sqrt(min_b2[i]))
             d_min = math.sqrt(min_b2d[i]) if min_b2d[i] < cap2 else cap
-            end_gap[i] = min(ds, dd, cap) - radius
-            static_gap[i] = s_min - radius
-            dynamic_gap[i] = d_min - radius
-            min_gap[i] = min(s_min, d_min) - radius
-    return out_v, out_w, end, end_gap, min_gap, static_gap, dynamic_gap, first_contact, traj
+            c.end_gap = min(ds, dd, cap) - radius
+            c.static_gap = s_min - radius
+            c.dynamic_gap = d_min - radius
+            c.min_gap = min(s_min, d_min) - radius
+            c.first_contact = first_contact[i]
+    return cands, traj
+
+
+@njit
+def combine_footprints(cands, present):
+    """The union of two footprints of the moving squares, in place on ``cands``: the per-pose
+    minimum of two rollouts' dynamic clearances is the minimum of their minima (they share the
+    static part), and the earlier first contact wins. ``present``: the same window rolled out
+    against the squares where they stand now (mode 1)."""
+    for i in range(cands.shape[0]):
+        c = cands[i]
+        o = present[i]
+        a = c.first_contact
+        b = o.first_contact
+        if a >= 0 and b >= 0:
+            c.first_contact = a if a < b else b
+        else:
+            c.first_contact = a if a > b else b
+        c.end_gap = min(c.end_gap, o.end_gap)
+        c.min_gap = min(c.min_gap, o.min_gap)
+        c.dynamic_gap = min(c.dynamic_gap, o.dynamic_gap)

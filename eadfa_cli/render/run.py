@@ -1,6 +1,7 @@
 """Drawings of a run record (``results.run_record`` / ``load_run``): a PNG of the trajectory with
 the linear-velocity curve, and an animated GIF. Nothing here simulates; the candidate rollouts of
-a GIF frame are re-rolled from the recorded state, which the kernel reproduces exactly."""
+a GIF frame are re-rolled from the recorded state with the run's own local planner, and a step's
+explanation re-scores it with the same kernels the run chose with."""
 
 from __future__ import annotations
 
@@ -20,12 +21,13 @@ def step_state(record: dict, k: int):
     return (float(s["x"][k]), float(s["y"][k]), float(s["theta"][k]), float(v), float(w))
 
 
-def dyn_at(record: dict, scn, t: float):
-    from ..obstacles import build_obstacles, state_arrays
+def recorded_obstacles(record: dict, scn):
+    """The run's moving obstacles, rebuilt from its config and seed (positions are a pure
+    function of time, so they are the run's own)."""
+    from ..obstacles import build_obstacles
 
     sim = scn.sim
-    obs = build_obstacles(scn.obstacles, record["seed"], sim.jitter, sim.jitter_pos, sim.jitter_speed)
-    return state_arrays(obs, t)
+    return build_obstacles(scn.obstacles, record["seed"], sim.jitter, sim.jitter_pos, sim.jitter_speed)
 
 
 def explain_step(record: dict, scn, grid, k: int):
@@ -40,9 +42,8 @@ def explain_step(record: dict, scn, grid, k: int):
         raise ConfigError(f"step {k} is outside the run (0..{n - 1})", source="--step")
     lp = LocalPlanner(scn.local_planner, scn.robot, grid)
     goal = (float(s["goal_x"][k]), float(s["goal_y"][k]))
-    dyn = dyn_at(record, scn, float(s["t"][k]))
-    return lp.evaluate(step_state(record, k), goal, tuple(scn.goal), dyn, (float(s["rho_x"][k]), float(s["rho_y"][k])),
-                       explain=True)
+    dyn = recorded_obstacles(record, scn).states(float(s["t"][k]))
+    return lp.explain(step_state(record, k), goal, tuple(scn.goal), dyn, (float(s["rho_x"][k]), float(s["rho_y"][k])))
 
 
 def plot_run(record: dict, grid, path, loaded=None) -> None:
@@ -119,6 +120,7 @@ def write_gif(record: dict, scn, grid, path, stride: int = 5, fps: float = 10.0,
                    bbox={"fc": "white", "alpha": 0.8, "lw": 0})
     fig.tight_layout()
     lp = LocalPlanner(scn.local_planner, scn.robot, grid)
+    moving = recorded_obstacles(record, scn)
     obs = record["obstacles"]
     frames = []
     bar = None
@@ -136,8 +138,7 @@ def write_gif(record: dict, scn, grid, path, stride: int = 5, fps: float = 10.0,
             head.set_data([x, x + scn.robot.radius * math.cos(th)], [y, y + scn.robot.radius * math.sin(th)])
             for j, p in enumerate(obs_patches):
                 p.set_xy((obs[k, j, 0] - sizes[j] / 2, obs[k, j, 1] - sizes[j] / 2))
-            dyn = dyn_at(record, scn, float(s["t"][k]))
-            traj = lp.rollouts((x, y, th, v, w), dyn, want_traj=True)[-1]
+            traj = lp.rollouts((x, y, th, v, w), moving.states(float(s["t"][k])), want_traj=True)[1]
             step_n = max(1, len(traj) // len(cand_lines) + (len(traj) % len(cand_lines) > 0))
             shown = traj[::step_n]
             for i, line in enumerate(cand_lines):

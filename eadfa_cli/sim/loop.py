@@ -1,0 +1,121 @@
+"""The fusion loop (SPEC §5): global path -> local goals -> DWA step -> move -> contacts ->
+outcome."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..config import Scenario
+from ..errors import EadfaError
+from ..global_planner import plan, warm_kernels
+from ..local_planner import LocalPlanner
+from ..metrics import RunMetrics, run_metrics
+from ..obstacles import build_obstacles
+from ..types import Grid
+from .clocks import ProgressClocks
+from .contacts import ContactCounter
+from .goals import LocalGoalTracker, grid_with_obstacles
+from .stepper import Stepper
+
+
+@dataclass(frozen=True)
+class RunResult:
+    metrics: RunMetrics
+    steps: np.ndarray  # one ``kernels.layouts.STEP`` row per control step
+    obstacles: np.ndarray  # (steps + 1, K, 2) the moving obstacles' centres at each step's start and the end
+    obstacle_sizes: list[float]
+    global_paths: list[np.ndarray]  # the optimised path, then any replans
+    events: list[dict]  # contacts and replans, in time order
+    config: dict  # the resolved scenario
+    seed: int
+
+
+def initial_heading(lp_cfg, start, path: np.ndarray, target) -> float:
+    """SPEC §5.2: the bearing to the first transition point (improvement 1), to the Target, or a
+    fixed heading (the traditional DWA's 0)."""
+    x, y = start
+    if lp_cfg.initial_heading == "path":
+        return math.atan2(path[1, 1] - y, path[1, 0] - x)
+    if lp_cfg.initial_heading == "target":
+        return math.atan2(target[1] - y, target[0] - x)
+    return math.radians(lp_cfg.initial_heading_deg)
+
+
+def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) -> RunResult:
+    """One run of the scenario on ``grid`` (the map as planned on); ``seed`` overrides
+    ``sim.seed`` (it drives the obstacles' jitter)."""
+    seed = scn.sim.seed if seed is None else seed
+    lp_cfg, sim, robot = scn.local_planner, scn.sim, scn.robot
+    warm_kernels()
+    t_wall0 = time.perf_counter()
+    result = plan(grid, scn.start, scn.goal, scn.global_planner, robot, field=field_)
+    target = (float(scn.goal[0]), float(scn.goal[1]))
+    x, y = float(scn.start[0]), float(scn.start[1])
+    obstacles = build_obstacles(scn.obstacles, seed, sim.jitter, sim.jitter_pos, sim.jitter_speed)
+    planner = LocalPlanner(lp_cfg, robot, grid)
+
+    def replanner(px, py, dyn):
+        """A global plan from the robot (ea-dfa+): round the moving squares where they stand now
+        when ``replan_around_obstacles``, else (or when that finds no path) on the static map."""
+        if lp_cfg.replan_around_obstacles and len(dyn):
+            try:
+                return plan(grid_with_obstacles(grid, dyn, px, py, robot.radius), (px, py), target,
+                            scn.global_planner, robot).final.points
+            except EadfaError:
+                pass
+        return plan(grid, (px, py), target, scn.global_planner, robot, field=field_).final.points
+
+    tracker = LocalGoalTracker(result.final.points, grid, lp_cfg, replanner)
+    n_steps_max = int(math.ceil(sim.max_time / lp_cfg.dt))
+    stepper = Stepper(planner, grid, obstacles, x, y, initial_heading(lp_cfg, (x, y), tracker.path, target),
+                      min(n_steps_max, 4096), sim.pause_radius)
+    d_target = math.hypot(target[0] - x, target[1] - y)
+    clocks = ProgressClocks(sim, lp_cfg.dt, x, y, d_target)
+    contacts = ContactCounter(sim.moving_threshold)
+    events: list[dict] = []
+    outcome = "timeout"
+    k_before = tracker.k
+    while stepper.steps < n_steps_max:
+        if d_target < lp_cfg.goal_tolerance:
+            outcome = "reached"
+            break
+        if sim.wall_time_limit and time.perf_counter() - t_wall0 > sim.wall_time_limit:
+            outcome = "wall_time"
+            break
+        t = stepper.t
+        if lp_cfg.guidance == "path":
+            goal = tracker.goal(stepper.x, stepper.y, t, stepper.dyn, events)
+        else:
+            goal = target
+        k = tracker.k
+        gap_static, gap_dynamic = stepper.step(goal, k, target)
+        x, y, t = stepper.x, stepper.y, stepper.t
+        events += contacts.update(t, x, y, stepper.v, gap_static, gap_dynamic)
+        if sim.stop_on_collision and contacts.in_contact:
+            outcome = "collision"
+            break
+        d_target = math.hypot(target[0] - x, target[1] - y)  # also the next step's "reached" test
+        new_point = lp_cfg.guidance == "path" and k != k_before
+        k_before = k
+        stuck = clocks.update(x, y, stepper.near, d_target, new_point)
+        if stuck:
+            if tracker.can_replan():
+                if tracker.replan(x, y, t, stepper.dyn, stuck, events):
+                    clocks.restart(x, y)
+                    k_before = tracker.k
+                    continue
+            outcome = stuck
+            break
+    compute_s = time.perf_counter() - t_wall0
+    record = stepper.filled()
+    final = (stepper.x, stepper.y, stepper.theta)
+    metrics = run_metrics(record, final, lp_cfg.dt, outcome, contacts.counts, tracker.replans, compute_s,
+                          stepper.busy_s, float(result.final.stats.length),
+                          int(result.final.stats.transition_points))
+    track = obstacles.track(np.arange(stepper.steps + 1) * lp_cfg.dt)
+    return RunResult(metrics=metrics, steps=record, obstacles=track, obstacle_sizes=obstacles.sizes,
+                     global_paths=tracker.paths, events=events, config=scn.model_dump(mode="json"), seed=seed)

@@ -1,0 +1,74 @@
+"""One control cycle of the fusion loop (SPEC §5.4-9): the local planner's decision, the step's
+record row, and the world one cycle on (robot, moving obstacles, the robot's gaps)."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from ..kernels.layouts import STEP
+from ..local_planner import LocalPlanner
+from ..obstacles import MovingObstacles
+from ..types import Grid
+
+
+class Stepper:
+    """The robot's state, the obstacles' state and the run record, advanced one step at a time.
+
+    ``record`` rows are ``layouts.STEP``; ``steps`` rows are filled. The state the planner sees
+    at a step is the pose and the command of the step before (v, w; 0 at the start).
+    """
+
+    def __init__(self, planner: LocalPlanner, grid: Grid, obstacles: MovingObstacles, x: float, y: float,
+                 theta: float, capacity: int, near_radius: float):
+        from ..kernels.world import advance
+
+        self._advance = advance
+        self.planner, self.obstacles = planner, obstacles
+        self.dt = planner.cfg.dt
+        self.radius = planner.robot.radius
+        self.map_args = planner.map_args
+        self.x, self.y, self.theta, self.v, self.w = x, y, theta, 0.0, 0.0
+        self.rho_point = (x, y)  # the end of the trajectory chosen last (the robot itself at first)
+        self.dyn = obstacles.states(0.0)
+        self.record = np.zeros(max(1, capacity), STEP)
+        self.steps = 0
+        self.busy_s = 0.0  # wall time spent in the steps
+        self.near_radius = near_radius
+        self.near = False  # a moving obstacle within near_radius after the last step
+
+    @property
+    def t(self) -> float:
+        return self.steps * self.dt
+
+    def step(self, goal: tuple[float, float], k: int, target: tuple[float, float]) -> tuple[float, float]:
+        """Decide toward ``goal`` (the k-th transition point), record, move. Returns the gaps
+        (static, dynamic; m) after the move."""
+        t0 = time.perf_counter()
+        i = self.steps
+        if i == len(self.record):
+            self.record = np.concatenate([self.record, np.zeros(len(self.record), STEP)])
+        x, y, th = self.x, self.y, self.theta
+        dec = self.planner.decide((x, y, th, self.v, self.w), goal, target, self.dyn, self.rho_point)
+        t_next = (i + 1) * self.dt
+        nx, ny, nth, gap_static, gap_dynamic, self.near = self._advance(
+            *self.map_args, self.radius, x, y, th, dec.v, dec.w, self.dt, self.obstacles.motions,
+            self.obstacles.legs, t_next, self.dyn, self.near_radius)
+        elapsed = time.perf_counter() - t0
+        self.busy_s += elapsed
+        terms = dec.terms
+        self.record[i] = (i * self.dt, x, y, th, dec.v, dec.w, goal[0], goal[1], k, dec.beta, dec.rho,
+                          dec.n_candidates, dec.n_admissible, dec.index, gap_static,
+                          gap_dynamic if math.isfinite(gap_dynamic) else np.nan, self.rho_point[0], self.rho_point[1],
+                          terms.get("heading", 0.0), terms.get("safety", 0.0), terms.get("velocity", 0.0), terms["G"],
+                          1000.0 * elapsed)
+        self.rho_point = (dec.end[0], dec.end[1]) if dec.index >= 0 else (nx, ny)
+        self.x, self.y, self.theta, self.v, self.w = nx, ny, nth, dec.v, dec.w
+        self.steps = i + 1
+        return gap_static, gap_dynamic
+
+    def filled(self) -> np.ndarray:
+        """The record of the steps taken."""
+        return self.record[:self.steps].copy()

@@ -1,0 +1,118 @@
+"""Plain-Python twin of the DWA scorer (``eadfa_cli.kernels.scoring``), written from SPEC §4 for
+clarity: one candidate at a time, no arrays, no shortcuts.
+
+``tests/test_step.py`` compares the kernels with it to a stated tolerance (not bit for bit).
+"""
+
+from __future__ import annotations
+
+import math
+
+
+def wrap(a):
+    """An angle in [-pi, pi)."""
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+def blocked(occ, c, r):
+    return not (0 <= r < len(occ) and 0 <= c < len(occ[0])) or occ[r][c] != 0
+
+
+def occupancy(occ, res, ox, oy, x, y, squares):
+    """rho: blocked cells (outside the map, or overlapped by a moving square) among the 8
+    neighbours of the cell holding (x, y), over 8."""
+    c, r = math.floor((x - ox) / res), math.floor((y - oy) / res)
+    count = 0
+    for dr in (-1, 0, 1):
+        for dc in (-1, 0, 1):
+            if (dr, dc) == (0, 0):
+                continue
+            cc, rr = c + dc, r + dr
+            centre = (ox + (cc + 0.5) * res, oy + (rr + 0.5) * res)
+            under_square = any(abs(s["x"] - centre[0]) < s["half"] + res / 2 and
+                               abs(s["y"] - centre[1]) < s["half"] + res / 2 for s in squares)
+            count += blocked(occ, cc, rr) or under_square
+    return count / 8
+
+
+def reason(cand, cfg, slowest, d_goal, goal_off_heading):
+    """Why the candidate is not admissible ("" when it is)."""
+    brake_gap = cand["end_gap"] if cfg["safety_form"] == "endpoint" else cand["min_gap"]
+    if not cand["v"] ** 2 / (2 * cfg["a_v"]) < brake_gap:
+        if cfg["safety_form"] != "endpoint" and cand["min_gap"] <= 0:
+            return "contact along the rollout"
+        return "cannot brake before the obstacle"
+    if cfg["goal_speed_cap"] and cand["v"] > max(math.sqrt(2 * cfg["a_v"] * d_goal), slowest) + 1e-12:
+        return "above the goal-approach speed cap"
+    if cfg["turn_limit"] is not None and goal_off_heading > cfg["turn_limit"] \
+            and cand["v"] > max(cfg["turn_speed"], slowest) + 1e-12:
+        return "local goal behind: turning slowly"
+    return ""
+
+
+def raw_term(name, cand, cfg, goal):
+    if name == "heading":
+        bearing = math.atan2(goal[1] - cand["end_y"], goal[0] - cand["end_x"])
+        return math.pi - abs(wrap(bearing - cand["end_theta"]))
+    if name == "safety":
+        dist = cand["min_gap"] if cfg["safety_form"] == "trajectory" else cand["end_gap"]
+        return min(max(dist, 0.0), cfg["d_sat"])
+    if name == "velocity":
+        return cand["v"]
+    raise KeyError(name)
+
+
+def least_bad(cands):
+    """The fallback with predictive obstacles when nothing is admissible (or None: brake)."""
+    if all(c["first_contact"] == 1 for c in cands):  # touching already: farthest clear at the end
+        return min(range(len(cands)), key=lambda i: (-cands[i]["end_gap"], abs(cands[i]["w"]), i))
+    if not any(c["dynamic_gap"] <= 0 for c in cands):
+        return None
+
+    def key(i):
+        c = cands[i]
+        contact = c["first_contact"] if c["first_contact"] >= 0 else math.inf
+        return (-contact, -c["min_gap"], c["v"], abs(c["w"]), i)
+
+    return min(range(len(cands)), key=key)
+
+
+def step(cands, cfg, terms, weights, beta_of, state, goal, target, occ, res, ox, oy, squares, rho_point):
+    """The scorer on ``cands`` (a list of dicts with the CANDIDATE fields).
+
+    ``cfg``: safety_form, d_sat, a_v, a_w, dt, goal_speed_cap, turn_limit (rad or None),
+    turn_speed, rho_per_candidate, least_bad; ``terms``: term names in order; ``weights``: name ->
+    weight (the safety weight is replaced by ``beta_of(rho)``). Returns a dict of reasons, raw,
+    rho, beta, norm, score (lists per candidate) and chosen, v, w.
+    """
+    x, y, theta, v_c, w_c = state
+    d_goal = math.hypot(target[0] - x, target[1] - y)
+    off = abs(wrap(math.atan2(goal[1] - y, goal[0] - x) - theta))
+    slowest = min(c["v"] for c in cands)
+    reasons = [reason(c, cfg, slowest, d_goal, off) for c in cands]
+    raw = {t: [raw_term(t, c, cfg, goal) for c in cands] for t in terms}
+    if cfg["rho_per_candidate"]:
+        rho = [occupancy(occ, res, ox, oy, c["end_x"], c["end_y"], squares) for c in cands]
+    else:
+        rho = [occupancy(occ, res, ox, oy, rho_point[0], rho_point[1], squares)] * len(cands)
+    beta = [beta_of(r) for r in rho]
+    norm = {}
+    score = [0.0] * len(cands)
+    for t in terms:
+        total = sum(r for r, why in zip(raw[t], reasons) if not why)
+        norm[t] = [r / total if total != 0 else 0.0 for r in raw[t]]
+        for i in range(len(cands)):
+            score[i] += (beta[i] if t == "safety" else weights[t]) * norm[t][i]
+    admissible = [i for i, why in enumerate(reasons) if not why]
+    chosen = None
+    if admissible:
+        chosen = max(admissible, key=lambda i: (score[i], -abs(cands[i]["w"]), cands[i]["v"], -i))
+    elif cfg["least_bad"]:
+        chosen = least_bad(cands)
+    if chosen is None:
+        v = max(0.0, v_c - cfg["a_v"] * cfg["dt"])
+        w = math.copysign(max(0.0, abs(w_c) - cfg["a_w"] * cfg["dt"]), w_c)
+        chosen = -1
+    else:
+        v, w = cands[chosen]["v"], cands[chosen]["w"]
+    return dict(reasons=reasons, raw=raw, rho=rho, beta=beta, norm=norm, score=score, chosen=chosen, v=v, w=w)
