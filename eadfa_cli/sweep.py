@@ -10,7 +10,6 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
-import math
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from .config import bundled_dir, format_validation_error, read_config_file, resolve_ref
 from .errors import ConfigError
 from .io import atomic_write_text
+from .stats import summarise
 
 METRICS = ("length", "travel_time", "avg_speed", "min_gap", "heading_change_deg", "steps", "step_ms",
            "collisions.static", "collisions.dynamic")
@@ -279,39 +279,13 @@ def aggregate(records: list[dict], sw: SweepConfig) -> list[dict]:
         for m in METRICS:
             vals = [float(v) for v in (_get(r, m) for r in rs) if v is not None and not r.get("error")]
             name = m.replace("collisions.", "contacts_")
-            if not vals:
+            stats = summarise(vals)
+            if stats is None:
                 row[f"{name}_mean"] = row[f"{name}_std"] = row[f"{name}_ci95"] = None
                 continue
-            mean = sum(vals) / len(vals)
-            std = math.sqrt(sum((v - mean) ** 2 for v in vals) / (len(vals) - 1)) if len(vals) > 1 else 0.0
-            row[f"{name}_mean"] = mean
-            row[f"{name}_std"] = std
-            row[f"{name}_ci95"] = _t95(len(vals)) * std / math.sqrt(len(vals)) if len(vals) > 1 else 0.0
+            row[f"{name}_mean"] = stats.mean
+            row[f"{name}_std"] = stats.std
+            row[f"{name}_ci95"] = stats.ci95
         rows.append(row)
     return rows
 
-
-# two-sided 95 % Student-t quantiles t(0.975, df) for df = 1..30 (the standard table, to double
-# precision); above 30 the Cornish-Fisher expansion in 1/df below is within 3e-8 of the exact value.
-# scipy.stats gave the same numbers but cost ~0.6 s of import in every sweep and report.
-_T975 = (
-    12.706204736174694, 4.302652729749462, 3.1824463052837078, 2.7764451051977934, 2.5705818356363146,
-    2.4469118511449786, 2.364624251592784, 2.306004135204166, 2.262157162798205, 2.228138851986274,
-    2.200985160091639, 2.1788128296672284, 2.1603686564627913, 2.144786687917804, 2.131449545559776,
-    2.1199052992212546, 2.1098155778333156, 2.1009220402410382, 2.0930240544083087, 2.085963447265864,
-    2.0796138447276795, 2.0738730679040254, 2.0686576104190486, 2.0638985616280245, 2.0595385527532972,
-    2.0555294386428735, 2.0518305164802846, 2.0484071417952454, 2.045229642132703, 2.0422724563012378,
-)
-
-
-def _t95(n: int) -> float:
-    """Two-sided 95 % Student-t quantile for n-1 degrees of freedom."""
-    v = n - 1
-    if v < 1:
-        return math.nan
-    if v <= len(_T975):
-        return _T975[v - 1]
-    z = 1.959963984540054
-    return (z + (z ** 3 + z) / (4 * v) + (5 * z ** 5 + 16 * z ** 3 + 3 * z) / (96 * v ** 2)
-            + (3 * z ** 7 + 19 * z ** 5 + 17 * z ** 3 - 15 * z) / (384 * v ** 3)
-            + (79 * z ** 9 + 776 * z ** 7 + 1482 * z ** 5 - 1920 * z ** 3 - 945 * z) / (92160 * v ** 4))

@@ -115,7 +115,7 @@ def _emit(rows, fmt, sw):
         sys.stdout.write(buf.getvalue())
         return
 
-    def cell(v):
+    def cell_text(v):
         if v is None:
             return "-"
         if isinstance(v, float):
@@ -123,19 +123,11 @@ def _emit(rows, fmt, sw):
         return str(v)
 
     if fmt in ("markdown", "latex"):
+        from ..render.tables import text_table
+
         head = [c.replace("_", " ") for c in cols]
-        body = [[cell(r.get(c)) for c in cols] for r in rows]
-        if fmt == "markdown":
-            print("| " + " | ".join(head) + " |")
-            print("|" + "---|" * len(cols))
-            for b in body:
-                print("| " + " | ".join(b) + " |")
-        else:
-            print("\\begin{tabular}{" + "l" * len(cols) + "}")
-            print(" & ".join(h.replace("%", "\\%") for h in head) + " \\\\ \\hline")
-            for b in body:
-                print(" & ".join(x.replace("_", "\\_") for x in b) + " \\\\")
-            print("\\end{tabular}")
+        body = [[cell_text(r.get(c)) for c in cols] for r in rows]
+        print("\n".join(text_table(head, body, fmt)))
         return
     from rich.console import Console
     from rich.table import Table
@@ -144,5 +136,5 @@ def _emit(rows, fmt, sw):
     for c in cols:
         t.add_column(c.replace("_", " "), justify="right" if c not in swept else "left")
     for r in rows:
-        t.add_row(*[cell(r.get(c)) for c in cols])
+        t.add_row(*[cell_text(r.get(c)) for c in cols])
     Console(width=max(Console().width, 160)).print(t)

@@ -1,8 +1,45 @@
-"""rich tables built from plain result rows."""
+"""Tables built from plain result rows: rich tables for the terminal, and Markdown or LaTeX text
+(one writer for both, used by `eadfa sweep --format` and the sweep report)."""
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 from rich.table import Table
+
+TEXT_FORMATS = ("markdown", "latex")
+
+# the ten characters LaTeX treats specially in text; each maps to its text-mode spelling
+LATEX_SPECIALS = {
+    "\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_",
+    "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}",
+}
+
+
+def latex_escape(text: str) -> str:
+    """``text`` as LaTeX text mode prints it literally (one pass, so an escape is never escaped)."""
+    return "".join(LATEX_SPECIALS.get(ch, ch) for ch in text)
+
+
+def markdown_escape(text: str) -> str:
+    """A table cell's text with its pipes escaped, so a ``|`` cannot split the cell."""
+    return text.replace("|", "\\|")
+
+
+def text_table(head: list[str], body: Iterable[list[str]], fmt: str = "markdown") -> list[str]:
+    """The lines of a Markdown (pipe) table or a LaTeX ``tabular`` with a rule under the head.
+    Cells are plain text; every cell is escaped for the format."""
+    if fmt == "markdown":
+        lines = ["| " + " | ".join(markdown_escape(h) for h in head) + " |", "|" + "---|" * len(head)]
+        lines += ["| " + " | ".join(markdown_escape(str(x)) for x in row) + " |" for row in body]
+        return lines
+    if fmt == "latex":
+        lines = ["\\begin{tabular}{" + "l" * len(head) + "}",
+                 " & ".join(latex_escape(h) for h in head) + " \\\\ \\hline"]
+        lines += [" & ".join(latex_escape(str(x)) for x in row) + " \\\\" for row in body]
+        lines.append("\\end{tabular}")
+        return lines
+    raise ValueError(f"unknown table format {fmt!r} (one of {', '.join(TEXT_FORMATS)})")
 
 
 def plan_table(rows: list[dict], title: str = "") -> Table:

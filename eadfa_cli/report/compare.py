@@ -1,0 +1,136 @@
+"""The paper's four scenarios, dwa vs EA-DFA (and our ea-dfa+): the paper's results beside ours and
+a verdict per scenario on each planner's claim."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from ..render.tables import text_table
+from ..stats import mean_ci95
+from ..sweep import SweepConfig
+from .cells import CellSum, group_cells
+from .paper import paper_rows
+from .plots import scenario_plots
+from .text import MISSING, contacts_text, mean_ci_text, missing_cell, outcomes_text, percent_change
+from .verdicts import Section, Verdict, sweep_section
+
+SWEEP = "compare"
+OUR_TARGET = "— (ours; the acceptance asks ≥ 95 %, 0 contacts)"
+
+
+@sweep_section(SWEEP)
+def compare_section(sums: list[CellSum], sw: SweepConfig, out_dir: Path) -> Section:
+    paper = paper_rows(SWEEP)
+    sec = Section(["## The four scenarios: dwa, ea-dfa, ea-dfa+ (paper vs ours)", "",
+                   "The paper's EA-DFA is our `ea-dfa`; `ea-dfa+` is ours (SPEC §5) and has no paper row.", ""])
+    for label, grp in group_cells(sums, ["scenario", "planner"], sw):
+        sec.lines += [f"### {label}", ""]
+        for sc in dict.fromkeys(s.key["scenario"] for s in grp):
+            p = paper.get(sc, {})
+            here = [s for s in grp if s.key["scenario"] == sc]
+            sec.lines += [f"#### {sc}", ""]
+            if p:
+                sec.lines += [f"Paper's global path: {p['global-path']}.", ""]
+            body = []
+            for s in here:
+                planner = s.key["planner"]
+                paper_text = {"ea-dfa": f"EA-DFA {p.get('ea-dfa', MISSING)}",
+                              "dwa": f"DWA {p.get('dwa', MISSING)}"}.get(planner, "— (ours)") if p else MISSING
+                body.append([planner, str(s.n), f"{s.reached}/{s.n}", f"{s.clean}/{s.n}",
+                             f"{s.kind_total('static')} / {s.kind_total('dynamic')}", contacts_text(s.contacts()),
+                             mean_ci_text(*s.reached_metric("length")),
+                             mean_ci_text(*s.reached_metric("travel_time"), 1), outcomes_text(s.outcomes),
+                             paper_text])
+            sec.lines += text_table(["planner", "runs", "reached", "clean", "contacts static / dynamic",
+                                     "contacts (total, mean/run)", "length m (reached)", "travel time s (reached)",
+                                     "outcomes", "paper"], body)
+            sec.lines.append("")
+            sec.verdicts += compare_claims(here, sc, label, p)
+    if sums:
+        sec.plots = scenario_plots(out_dir, sums, ("length", "success", "contacts"))
+    return sec
+
+
+def compare_claims(grp: list[CellSum], sc: str, label: str, paper: dict[str, Any]) -> list[Verdict]:
+    """The claims on one scenario's cells (one per planner): ea-dfa+ and ea-dfa reach with 0
+    contacts (ea-dfa+'s is our own target), and the scenario's claim about dwa."""
+    group = f"{sc}, {label}" if label else sc
+    by_planner = {s.key["planner"]: s for s in grp}
+    out = [_reaches_clean(by_planner.get("ea-dfa+"), "ea-dfa+", group, OUR_TARGET, "ours"),
+           _reaches_clean(by_planner.get("ea-dfa"), "ea-dfa", group, f"EA-DFA {paper.get('ea-dfa', MISSING)}",
+                          "paper")]
+    dwa_claim = DWA_CLAIMS.get(sc)
+    if dwa_claim is not None:
+        out.append(dwa_claim(by_planner.get("dwa"), by_planner.get("ea-dfa"), group, paper))
+    return out
+
+
+def _reaches_clean(s: CellSum | None, name: str, group: str, paper: str, source: str) -> Verdict:
+    claim = f"{name} ≥ 95 % success with 0 contacts"
+    if s is None:
+        return Verdict(claim, group, None, missing_cell(name), paper, source)
+    holds = s.n > 0 and s.reached / s.n >= 0.95 and s.contacts_total == 0
+    return Verdict(claim, group, holds,
+                   f"{name}: reached {s.reached}/{s.n} ({100.0 * s.reached / max(1, s.n):.1f} %), "
+                   f"{s.contacts_total} contact events ({s.runs_with_contact} runs with a contact)", paper, source)
+
+
+def _dwa_paper(paper: dict[str, Any]) -> str:
+    return f"DWA {paper.get('dwa', MISSING)}"
+
+
+def _dwa_deadlocks(d: CellSum | None, ref: CellSum | None, group: str, paper: dict[str, Any]) -> Verdict:
+    claim = "dwa deadlocks (most runs end in deadlock / no progress)"
+    if d is None:
+        return Verdict(claim, group, None, missing_cell("dwa"), _dwa_paper(paper))
+    stuck = d.outcomes.get("deadlock", 0) + d.outcomes.get("no_progress", 0)
+    return Verdict(claim, group, stuck > d.n / 2, f"dwa: {stuck}/{d.n} runs stuck; outcomes {outcomes_text(d.outcomes)}",
+                   _dwa_paper(paper))
+
+
+def _dwa_longer_and_clean(d: CellSum | None, ref: CellSum | None, group: str, paper: dict[str, Any]) -> Verdict:
+    claim = "dwa reaches with 0 contacts on a longer path than ea-dfa"
+    if d is None or ref is None:
+        return Verdict(claim, group, None, missing_cell("dwa" if d is None else "ea-dfa"), _dwa_paper(paper))
+    ld, cid = d.reached_metric("length")
+    le, cie = ref.reached_metric("length")
+    if ld is None or le is None:
+        return Verdict(claim, group, False, f"dwa reached {d.reached}/{d.n}, ea-dfa {ref.reached}/{ref.n}: "
+                                            "no length to compare", _dwa_paper(paper))
+    holds = d.reached > d.n / 2 and d.contacts_total == 0 and ld > le
+    lengths = paper.get("length", {})
+    paper_change = percent_change(lengths["dwa"], lengths["ea-dfa"])
+    return Verdict(claim, group, holds, f"dwa reached {d.reached}/{d.n}, {d.contacts_total} contact events; "
+                                        f"length dwa {mean_ci_text(ld, cid)} m vs ea-dfa {mean_ci_text(le, cie)} m "
+                                        f"({percent_change(ld, le)}; paper {paper_change})", _dwa_paper(paper))
+
+
+def _dwa_hits_static(d: CellSum | None, ref: CellSum | None, group: str, paper: dict[str, Any]) -> Verdict:
+    claim = "dwa hits static obstacles"
+    if d is None:
+        return Verdict(claim, group, None, missing_cell("dwa"), _dwa_paper(paper))
+    runs_static = sum(1 for r in d.ok if int((r.get("collisions") or {}).get("static") or 0) > 0)
+    return Verdict(claim, group, d.kind_total("static") > 0,
+                   f"dwa: {d.kind_total('static')} static contact events, {runs_static}/{d.n} runs with one "
+                   f"(dynamic {d.kind_total('dynamic')}); outcomes {outcomes_text(d.outcomes)}", _dwa_paper(paper))
+
+
+def _dwa_several_contacts(d: CellSum | None, ref: CellSum | None, group: str, paper: dict[str, Any]) -> Verdict:
+    claim = "dwa has several collisions (≥ 2 contact events per run on average)"
+    if d is None:
+        return Verdict(claim, group, None, missing_cell("dwa"), _dwa_paper(paper))
+    m, ci = mean_ci95([float(x) for x in d.contacts()])
+    return Verdict(claim, group, m is not None and m >= 2.0,
+                   f"dwa: {mean_ci_text(m, ci)} contacts per run ({d.contacts_total} in {len(d.ok)} runs; "
+                   f"static {d.kind_total('static')}, dynamic {d.kind_total('dynamic')})", _dwa_paper(paper))
+
+
+# the paper's claim about dwa on each scenario: f(dwa cell, ea-dfa cell, group label, paper row)
+DWA_CLAIMS: dict[str, Callable[[CellSum | None, CellSum | None, str, dict[str, Any]], Verdict]] = {
+    "paper-20x20-s1": _dwa_deadlocks,
+    "paper-20x20-s2": _dwa_longer_and_clean,
+    "paper-30x30-s1": _dwa_hits_static,
+    "paper-30x30-s2": _dwa_several_contacts,
+}

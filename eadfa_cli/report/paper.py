@@ -1,0 +1,34 @@
+"""The paper's own numbers, read from the package's ``paper.toml`` when a report is written."""
+
+from __future__ import annotations
+
+import functools
+import importlib.resources
+import sys
+from typing import Any
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+PAPER_FILE = "paper.toml"
+
+
+@functools.cache
+def _paper() -> dict[str, Any]:
+    text = importlib.resources.files(__package__).joinpath(PAPER_FILE).read_text(encoding="utf-8")
+    return tomllib.loads(text)
+
+
+def paper_rows(sweep: str) -> dict[str, dict[str, Any]]:
+    """The paper's table rows for a bundled sweep, in the file's order ({} for any other sweep)."""
+    return dict(_paper().get(sweep, {}).get("rows", {}))
+
+
+def paper_claim(sweep: str, claim_id: str) -> str:
+    """The paper's figure for one claim (a KeyError names a claim id the data file lacks)."""
+    claims = _paper()[sweep]["claims"]
+    if claim_id not in claims:
+        raise KeyError(f"{PAPER_FILE} has no [{sweep}.claims] {claim_id!r}")
+    return claims[claim_id]
