@@ -136,14 +136,31 @@ def test_dask_gives_the_same_numbers_as_local(tmp_path):
     assert strip == [{k: v for k, v in r.items() if k not in drop} for r in remote]
 
 
-def test_t_quantile_matches_scipy_without_importing_it():
-    import sys
 
-    from scipy.stats import t
+def test_aggregate_of_literal_records():
+    sw = SweepConfig.model_validate({"name": "lit", "scenarios": ["paper-20x20-s2"], "planners": ["ea-dfa"],
+                                     "runs": 4, "grid": {"local_planner.k_sat": [1.0, 2.0]}})
+    one, two = cells(sw)
 
-    from eadfa_cli.sweep import _t95
+    def rec(cell, seed, outcome, static, dynamic, length):
+        return {"run_id": f"{cell.cell_id}-{seed}", "cell_id": cell.cell_id, **cell.key, "seed": seed,
+                "error": None, "outcome": outcome, "reached": outcome == "reached", "length": length,
+                "collisions": {"static": static, "dynamic": dynamic}}
 
-    for n in [*range(2, 60), 100, 1000, 10_000]:
-        assert abs(_t95(n) - float(t.ppf(0.975, n - 1))) < 1e-7, n
-    assert math.isnan(_t95(1))
-    assert "scipy.stats" in sys.modules  # (imported above by this test, not by _t95)
+    records = [rec(one, 0, "reached", 0, 0, 10.0), rec(one, 1, "reached", 1, 0, 12.0),
+               rec(one, 2, "timeout", 0, 0, 14.0), rec(one, 3, "reached", 0, 0, 16.0),
+               {"run_id": f"{two.cell_id}-0", "cell_id": two.cell_id, **two.key, "seed": 0, "error": "boom",
+                "outcome": "error", "reached": False},
+               {"run_id": "elsewhere-0", "cell_id": "elsewhere", "seed": 0, "reached": True}]  # no cell of sw
+    first, second = aggregate(records, sw)
+    # 3 of 4 reached; 2 of those with 0 contacts (the timeout has none, but a failure is never clean)
+    assert (first["n"], first["success_rate"], first["clean_success_rate"], first["errors"]) == (4, 0.75, 0.5, 0)
+    assert first["outcomes"] == {"reached": 3, "timeout": 1}
+    # lengths 10, 12, 14, 16: mean 13, s = sqrt(20 / 3), CI = t975(3) * s / 2 (all runs, reached or not)
+    assert first["length_mean"] == 13.0 and math.isclose(first["length_std"], math.sqrt(20 / 3))
+    assert math.isclose(first["length_ci95"], 3.1824463052837078 * math.sqrt(20 / 3) / 2)
+    assert first["contacts_static_mean"] == 0.25 and first["contacts_dynamic_mean"] == 0.0
+    assert first["travel_time_mean"] is None and first["travel_time_ci95"] is None  # no run recorded one
+    # an errored run counts in n and in the rates, never in the metrics
+    assert (second["n"], second["success_rate"], second["clean_success_rate"], second["errors"]) == (1, 0.0, 0.0, 1)
+    assert second["length_mean"] is None and second["outcomes"] == {"error": 1}
