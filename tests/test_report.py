@@ -250,6 +250,8 @@ def test_a_registered_section_writes_its_sweeps_report(tmp_path):
     try:
         with pytest.raises(ValueError, match="already registered"):
             sweep_section("my-claims")(my_claims)
+        with pytest.raises(ValueError, match="source"):  # a verdict is the paper's or ours, nothing else
+            Verdict("every run reaches", "", True, "3/3", source="mine")
         _synthetic(tmp_path / "ok", sw, lambda c, seed: {})
         text = write_report(tmp_path / "ok").read_text()
         assert "## My table" in text and "- **holds** — every run reaches: 3/3" in text

@@ -14,9 +14,11 @@ from .cells import CellSum, group_cells
 from .paper import paper_rows
 from .plots import scenario_plots
 from .text import MISSING, contacts_text, mean_ci_text, missing_cell, outcomes_text, percent_change
-from .verdicts import Section, Verdict, sweep_section
+from .verdicts import Section, Source, Verdict, sweep_section
 
 SWEEP = "compare"
+MaybeCell = CellSum | None  # None: the sweep has no such cell
+PaperRow = dict[str, Any]  # the paper's results on one scenario ({} for a scenario of ours)
 OUR_TARGET = "— (ours; the acceptance asks ≥ 95 %, 0 contacts)"
 
 
@@ -53,7 +55,7 @@ def compare_section(sums: list[CellSum], sw: SweepConfig, out_dir: Path) -> Sect
     return sec
 
 
-def compare_claims(grp: list[CellSum], sc: str, label: str, paper: dict[str, Any]) -> list[Verdict]:
+def compare_claims(grp: list[CellSum], sc: str, label: str, paper: PaperRow) -> list[Verdict]:
     """The claims on one scenario's cells (one per planner): ea-dfa+ and ea-dfa reach with 0
     contacts (ea-dfa+'s is our own target), and the scenario's claim about dwa."""
     group = f"{sc}, {label}" if label else sc
@@ -67,7 +69,7 @@ def compare_claims(grp: list[CellSum], sc: str, label: str, paper: dict[str, Any
     return out
 
 
-def _reaches_clean(s: CellSum | None, name: str, group: str, paper: str, source: str) -> Verdict:
+def _reaches_clean(s: MaybeCell, name: str, group: str, paper: str, source: Source) -> Verdict:
     claim = f"{name} ≥ 95 % success with 0 contacts"
     if s is None:
         return Verdict(claim, group, None, missing_cell(name), paper, source)
@@ -77,58 +79,60 @@ def _reaches_clean(s: CellSum | None, name: str, group: str, paper: str, source:
                    f"{s.contacts_total} contact events ({s.runs_with_contact} runs with a contact)", paper, source)
 
 
-def _dwa_paper(paper: dict[str, Any]) -> str:
+def _dwa_paper(paper: PaperRow) -> str:
     return f"DWA {paper.get('dwa', MISSING)}"
 
 
-def _dwa_deadlocks(d: CellSum | None, ref: CellSum | None, group: str, paper: dict[str, Any]) -> Verdict:
+def _dwa_deadlocks(dwa: MaybeCell, ea_dfa: MaybeCell, group: str, paper: PaperRow) -> Verdict:
     claim = "dwa deadlocks (most runs end in deadlock / no progress)"
-    if d is None:
+    if dwa is None:
         return Verdict(claim, group, None, missing_cell("dwa"), _dwa_paper(paper))
-    stuck = d.outcomes.get("deadlock", 0) + d.outcomes.get("no_progress", 0)
-    return Verdict(claim, group, stuck > d.n / 2, f"dwa: {stuck}/{d.n} runs stuck; outcomes {outcomes_text(d.outcomes)}",
-                   _dwa_paper(paper))
+    stuck = dwa.outcomes.get("deadlock", 0) + dwa.outcomes.get("no_progress", 0)
+    return Verdict(claim, group, stuck > dwa.n / 2,
+                   f"dwa: {stuck}/{dwa.n} runs stuck; outcomes {outcomes_text(dwa.outcomes)}", _dwa_paper(paper))
 
 
-def _dwa_longer_and_clean(d: CellSum | None, ref: CellSum | None, group: str, paper: dict[str, Any]) -> Verdict:
+def _dwa_longer_and_clean(dwa: MaybeCell, ea_dfa: MaybeCell, group: str, paper: PaperRow) -> Verdict:
     claim = "dwa reaches with 0 contacts on a longer path than ea-dfa"
-    if d is None or ref is None:
-        return Verdict(claim, group, None, missing_cell("dwa" if d is None else "ea-dfa"), _dwa_paper(paper))
-    ld, cid = d.reached_metric("length")
-    le, cie = ref.reached_metric("length")
+    if dwa is None or ea_dfa is None:
+        return Verdict(claim, group, None, missing_cell("dwa" if dwa is None else "ea-dfa"), _dwa_paper(paper))
+    ld, cid = dwa.reached_metric("length")
+    le, cie = ea_dfa.reached_metric("length")
     if ld is None or le is None:
-        return Verdict(claim, group, False, f"dwa reached {d.reached}/{d.n}, ea-dfa {ref.reached}/{ref.n}: "
-                                            "no length to compare", _dwa_paper(paper))
-    holds = d.reached > d.n / 2 and d.contacts_total == 0 and ld > le
+        return Verdict(claim, group, False,
+                       f"dwa reached {dwa.reached}/{dwa.n}, ea-dfa {ea_dfa.reached}/{ea_dfa.n}: no length to compare",
+                       _dwa_paper(paper))
+    holds = dwa.reached > dwa.n / 2 and dwa.contacts_total == 0 and ld > le
     lengths = paper.get("length", {})
     paper_change = percent_change(lengths["dwa"], lengths["ea-dfa"])
-    return Verdict(claim, group, holds, f"dwa reached {d.reached}/{d.n}, {d.contacts_total} contact events; "
+    return Verdict(claim, group, holds, f"dwa reached {dwa.reached}/{dwa.n}, {dwa.contacts_total} contact events; "
                                         f"length dwa {mean_ci_text(ld, cid)} m vs ea-dfa {mean_ci_text(le, cie)} m "
                                         f"({percent_change(ld, le)}; paper {paper_change})", _dwa_paper(paper))
 
 
-def _dwa_hits_static(d: CellSum | None, ref: CellSum | None, group: str, paper: dict[str, Any]) -> Verdict:
+def _dwa_hits_static(dwa: MaybeCell, ea_dfa: MaybeCell, group: str, paper: PaperRow) -> Verdict:
     claim = "dwa hits static obstacles"
-    if d is None:
+    if dwa is None:
         return Verdict(claim, group, None, missing_cell("dwa"), _dwa_paper(paper))
-    runs_static = sum(1 for r in d.ok if int((r.get("collisions") or {}).get("static") or 0) > 0)
-    return Verdict(claim, group, d.kind_total("static") > 0,
-                   f"dwa: {d.kind_total('static')} static contact events, {runs_static}/{d.n} runs with one "
-                   f"(dynamic {d.kind_total('dynamic')}); outcomes {outcomes_text(d.outcomes)}", _dwa_paper(paper))
+    runs_static = sum(1 for r in dwa.ok if int((r.get("collisions") or {}).get("static") or 0) > 0)
+    return Verdict(claim, group, dwa.kind_total("static") > 0,
+                   f"dwa: {dwa.kind_total('static')} static contact events, {runs_static}/{dwa.n} runs with one "
+                   f"(dynamic {dwa.kind_total('dynamic')}); outcomes {outcomes_text(dwa.outcomes)}",
+                   _dwa_paper(paper))
 
 
-def _dwa_several_contacts(d: CellSum | None, ref: CellSum | None, group: str, paper: dict[str, Any]) -> Verdict:
+def _dwa_several_contacts(dwa: MaybeCell, ea_dfa: MaybeCell, group: str, paper: PaperRow) -> Verdict:
     claim = "dwa has several collisions (≥ 2 contact events per run on average)"
-    if d is None:
+    if dwa is None:
         return Verdict(claim, group, None, missing_cell("dwa"), _dwa_paper(paper))
-    m, ci = mean_ci95([float(x) for x in d.contacts()])
+    m, ci = mean_ci95([float(x) for x in dwa.contacts()])
     return Verdict(claim, group, m is not None and m >= 2.0,
-                   f"dwa: {mean_ci_text(m, ci)} contacts per run ({d.contacts_total} in {len(d.ok)} runs; "
-                   f"static {d.kind_total('static')}, dynamic {d.kind_total('dynamic')})", _dwa_paper(paper))
+                   f"dwa: {mean_ci_text(m, ci)} contacts per run ({dwa.contacts_total} in {len(dwa.ok)} runs; "
+                   f"static {dwa.kind_total('static')}, dynamic {dwa.kind_total('dynamic')})", _dwa_paper(paper))
 
 
 # the paper's claim about dwa on each scenario: f(dwa cell, ea-dfa cell, group label, paper row)
-DWA_CLAIMS: dict[str, Callable[[CellSum | None, CellSum | None, str, dict[str, Any]], Verdict]] = {
+DWA_CLAIMS: dict[str, Callable[[MaybeCell, MaybeCell, str, PaperRow], Verdict]] = {
     "paper-20x20-s1": _dwa_deadlocks,
     "paper-20x20-s2": _dwa_longer_and_clean,
     "paper-30x30-s1": _dwa_hits_static,

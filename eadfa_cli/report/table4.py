@@ -97,8 +97,8 @@ def _never_reaches_at_5(s: CellSum | None, label: str) -> Verdict:
     claim, paper = "5× never reaches", paper_claim(SWEEP, "never-reaches-at-5")
     if s is None:
         return Verdict(claim, label, None, missing_cell("k_sat = 5"), paper)
-    return Verdict(claim, label, s.reached == 0, f"5×: reached {s.reached}/{s.n}; outcomes {outcomes_text(s.outcomes)}",
-                   paper)
+    return Verdict(claim, label, s.reached == 0,
+                   f"5×: reached {s.reached}/{s.n}; outcomes {outcomes_text(s.outcomes)}", paper)
 
 
 def _length_grows_2_to_4(s2: CellSum | None, s3: CellSum | None, s4: CellSum | None, label: str) -> Verdict:

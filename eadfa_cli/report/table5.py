@@ -45,7 +45,8 @@ def table5_section(sums: list[CellSum], sw: SweepConfig, out_dir: Path) -> Secti
         sec.lines.append("")
         sec.verdicts += table5_claims(grp, label, str(sw.base.get(SAFETY_FORM, "guarded")))
     if swept:
-        order = [*(w for w in STRATEGIES if find_cell(swept, WEIGHTING, w)), *(str(s.key[WEIGHTING]) for s in swept)]
+        order = [*(w for w in STRATEGIES if find_cell(swept, WEIGHTING, w)),
+                 *(str(s.key[WEIGHTING]) for s in swept)]
         sec.plots = plots_against(out_dir, swept, WEIGHTING, ("avg_speed", "contacts", "clean_success"), "strategy",
                                   categories=list(dict.fromkeys(order)))
     return sec

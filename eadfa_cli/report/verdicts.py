@@ -35,6 +35,10 @@ class Verdict:
     paper: str = ""  # the paper's own figure for the claim
     source: Source = "paper"
 
+    def __post_init__(self) -> None:
+        if self.source not in SOURCES:
+            raise ValueError(f"a verdict's source is one of {SOURCES}, not {self.source!r}")
+
     @property
     def word(self) -> str:
         return {True: "holds", False: "does not hold", None: "not evaluated"}[self.holds]

@@ -79,8 +79,9 @@ def _header(sw: SweepConfig, records: list[dict], expected: int, cells_with_runs
         ["sweep config sha256[:16]", f"`{sweep_hash}`"],
         ["eadfa version of the runs", ", ".join(versions) or "—"],
         ["run config hashes", f"{len(hashes)} distinct (per cell in the cells table)"],
-        ["report written by", f"eadfa {__version__}, Python {platform.python_version()}, numpy {_version('numpy')}, "
-                              f"numba {_version('numba')}, matplotlib {_version('matplotlib')}"],
+        ["report written by", f"eadfa {__version__}, Python {platform.python_version()}, "
+                              f"numpy {_version('numpy')}, numba {_version('numba')}, "
+                              f"matplotlib {_version('matplotlib')}"],
     ])
     lines.append("")
     return lines
@@ -100,10 +101,13 @@ def write_report(out_dir: Path) -> Path:
 
     lines = _header(sw, records, len(wanted), len(sums))
     if len(records) < len(wanted):
-        lines += [f"**Incomplete sweep:** {len(wanted) - len(records)} runs missing (continue it with `--resume`).", ""]
+        lines += [f"**Incomplete sweep:** {len(wanted) - len(records)} runs missing "
+                  "(continue it with `--resume`).", ""]
     if foreign:
-        lines += [f"{len(foreign)} records in runs.jsonl belong to no run of this sweep config and are ignored.", ""]
-    lines += ["Sweep config (`sweep.json`):", "", "```json", json.dumps(sw.model_dump(mode="json"), indent=2), "```", ""]
+        lines += [f"{len(foreign)} records in runs.jsonl belong to no run of this sweep config and are ignored.",
+                  ""]
+    config = json.dumps(sw.model_dump(mode="json"), indent=2)
+    lines += ["Sweep config (`sweep.json`):", "", "```json", config, "```", ""]
     lines += [DEFINITIONS, ""]
 
     writer = SECTIONS.get(sw.name)
