@@ -164,8 +164,8 @@ def pmp_setup(occ, p, radius):
 
 
 def run(quick: bool, out: dict) -> list[Table]:
-    from eadfa_cli.config import load_scenario
     from eadfa_cli.kernels.rollout import dwa_rollouts
+    from eadfa_cli.loading import load_scenario
 
     from .dwa_numpy import blocked_squares, dwa_rollouts_numpy
 

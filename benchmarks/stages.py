@@ -68,7 +68,7 @@ def bench_world(label, grid, start, goal, cfg, robot, table, runs):
 
 
 def run(quick: bool, out: dict) -> list[Table]:
-    from eadfa_cli.config import load_scenario
+    from eadfa_cli.loading import load_scenario
 
     runs = 5
     tiny_runs = 50  # the paper maps plan in ~0.1 ms: more runs for a stable median

@@ -9,7 +9,7 @@ warm_kernels()
 try:  # a 0.3 s run on a 3x3 map loads every kernel of the loop (rollouts, fused step, obstacles)
     import numpy as _np
 
-    from .config import load_scenario
+    from .loading import load_scenario
     from .types import Grid
 
     _scn = load_scenario(None, ["start=[0.5, 0.5]", "goal=[2.5, 2.5]", "sim.max_time=0.3",

@@ -18,9 +18,10 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from .config import bundled_dir, format_validation_error, read_config_file, resolve_ref
+from .bundled import bundled_configs, resolve_ref
 from .errors import ConfigError
 from .io import atomic_write_text
+from .loading import format_validation_error, read_config_file
 
 METRICS = ("length", "travel_time", "avg_speed", "min_gap", "heading_change_deg", "steps", "step_ms",
            "collisions.static", "collisions.dynamic")
@@ -56,7 +57,7 @@ class SweepConfig(BaseModel):
 
 
 def bundled_sweeps() -> dict[str, Path]:
-    return {p.stem: p for p in sorted((bundled_dir("configs") / "sweeps").glob("*.toml"))}
+    return bundled_configs("sweeps")
 
 
 def load_sweep(ref: str) -> SweepConfig:

@@ -147,7 +147,7 @@ OK_SCEN = "version 1\n0\tm.map\t5\t3\t0\t0\t4\t2\t4.82842712\n"
 def _close_bundled(name: str) -> bool:
     import difflib
 
-    from eadfa_cli.config import bundled_scenarios
+    from eadfa_cli.bundled import bundled_scenarios
 
     return bool(difflib.get_close_matches(name, list(bundled_scenarios()), n=1, cutoff=0.4))
 

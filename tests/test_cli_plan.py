@@ -7,7 +7,8 @@ import json
 import numpy as np
 import pytest
 
-from eadfa_cli.config import bundled_scenarios, load_scenario, read_config_file
+from eadfa_cli.bundled import bundled_scenarios
+from eadfa_cli.loading import load_scenario, read_config_file
 
 PAPER = ["paper-20x20-s1", "paper-20x20-s2", "paper-30x30-s1", "paper-30x30-s2"]
 # the paper's original A* intermediate points (Tables 7-10); ours are drawn to be "about" these

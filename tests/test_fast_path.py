@@ -13,8 +13,8 @@ import sys
 import numpy as np
 import pytest
 
+from eadfa_cli.bundled import bundled_scenarios
 from eadfa_cli.commands._common import load_world
-from eadfa_cli.config import bundled_scenarios
 from eadfa_cli.sim import simulate
 
 SCENARIOS = sorted(bundled_scenarios())
@@ -164,7 +164,8 @@ def test_a_third_party_weighting_takes_the_python_path():
 
 
 def test_fast_switch_is_not_part_of_the_config_hash():
-    from eadfa_cli.config import config_hash, load_scenario
+    from eadfa_cli.config import config_hash
+    from eadfa_cli.loading import load_scenario
 
     a, _ = load_scenario("paper-30x30-s2", ["sim.fast=true"])
     b, _ = load_scenario("paper-30x30-s2", ["sim.fast=false"])

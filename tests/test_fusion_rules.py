@@ -7,7 +7,8 @@ import math
 
 import numpy as np
 
-from eadfa_cli.config import PRESETS, LocalPlannerConfig, ObstacleConfig, RobotConfig, parse_override
+from eadfa_cli.config import LocalPlannerConfig, ObstacleConfig, RobotConfig
+from eadfa_cli.loading import parse_override, planner_preset
 from eadfa_cli.local_planner import LocalPlanner
 from eadfa_cli.obstacles import build_obstacles
 from eadfa_cli.sim import _advance_goal, _grid_with_obstacles
@@ -79,11 +80,11 @@ def test_group_members_share_their_jitter_draws():
 
 
 def test_ea_dfa_plus_preset_switches_the_rules_on_and_ea_dfa_does_not():
-    lp = PRESETS["ea-dfa+"]["local_planner"]
+    lp = planner_preset("ea-dfa+")["local_planner"]
     assert lp["goal_visibility"] and lp["replan_around_obstacles"] and lp["turn_in_place_deg"] == 90.0
     rules = {"goal_visibility", "replan_around_obstacles", "turn_in_place_deg"}
     for name in ("ea-dfa", "dwa"):
-        assert not rules & set(PRESETS[name]["local_planner"])
+        assert not rules & set(planner_preset(name)["local_planner"])
     assert LocalPlannerConfig().goal_visibility is False and LocalPlannerConfig().turn_in_place_deg is None
 
 

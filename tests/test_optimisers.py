@@ -8,8 +8,9 @@ import reference as ref
 from conftest import random_occ
 
 from eadfa_cli import registry
-from eadfa_cli.config import GlobalPlannerConfig, RobotConfig, load_scenario
+from eadfa_cli.config import GlobalPlannerConfig, RobotConfig
 from eadfa_cli.global_planner import astar_points, build_chain, path_stats, plan
+from eadfa_cli.loading import load_scenario
 from eadfa_cli.maps import clearance_field
 from eadfa_cli.plugin_api import OptimiseContext
 from eadfa_cli.types import Grid

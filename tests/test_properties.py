@@ -15,9 +15,10 @@ import reference as ref
 from hypothesis import given
 from hypothesis import strategies as st
 
-from eadfa_cli.config import RobotConfig, load_scenario
+from eadfa_cli.config import RobotConfig
 from eadfa_cli.global_planner import astar_points, build_chain, path_stats
 from eadfa_cli.kernels.astar import astar_grid
+from eadfa_cli.loading import load_scenario
 from eadfa_cli.maps import clearance_field, load_map
 from eadfa_cli.plugin_api import OptimiseContext
 from eadfa_cli.types import Grid

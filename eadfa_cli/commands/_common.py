@@ -6,7 +6,7 @@ from __future__ import annotations
 def load_world(scenario, overrides, extra):
     """(Scenario, raw dict, Grid with inflation applied, Grid as loaded)."""
     from .. import registry
-    from ..config import load_scenario, resolve_map_path
+    from ..loading import load_scenario, resolve_map_path
 
     scn, raw = load_scenario(scenario, overrides, extra)
     registry.discover(scn.plugins.modules)

@@ -43,7 +43,7 @@ def check_scen(grid, problems) -> list[dict]:
 
 def run_scen(map_path: Path, scen_path: Path, limit: int | None, as_json: bool, overrides: list[str]) -> int:
     from .. import __version__
-    from ..config import load_scenario
+    from ..loading import load_scenario
     from ..maps import load_map, read_scen
 
     scn, _ = load_scenario(None, overrides)  # validates --set; map.max_cells etc. apply

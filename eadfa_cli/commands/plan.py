@@ -53,11 +53,11 @@ def plan(
     list_: Annotated[bool, typer.Option("--list", help="List the bundled scenarios and exit.")] = False,
 ) -> int:
     """Plan a global path: A* then the optimiser chain (the paper's three stages by default)."""
-    from ..config import bundled_scenarios
+    from ..bundled import bundled_scenarios
     from ..errors import ConfigError
 
     if list_:
-        from ..config import read_config_file
+        from ..loading import read_config_file
 
         for name, path in bundled_scenarios().items():
             desc = read_config_file(path).get("description", "")

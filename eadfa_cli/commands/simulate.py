@@ -17,13 +17,16 @@ from typing import Annotated
 
 import typer
 
+from ..bundled import bundled_planners
+
 DEFAULT_SCENARIO = "paper-20x20-s1"
 
 
 def simulate(
     scenario: Annotated[str | None, typer.Argument(help="Bundled scenario name or scenario file "
                                                         f"(default: {DEFAULT_SCENARIO}).", show_default=False)] = None,
-    planner: Annotated[str | None, typer.Option(help="ea-dfa | ea-dfa+ | dwa (default: the scenario's, else ea-dfa).")] = None,
+    planner: Annotated[str | None, typer.Option(help=f"{' | '.join(bundled_planners())}: a preset of configs/planners/ "
+                                                     "(default: the scenario's, else ea-dfa).")] = None,
     map_file: Annotated[str | None, typer.Option("--map", help="Run on this map (default robot and planner).")] = None,
     start: Annotated[str | None, typer.Option(help="Start X,Y in metres.")] = None,
     goal: Annotated[str | None, typer.Option(help="Target X,Y in metres.")] = None,
@@ -40,7 +43,7 @@ def simulate(
     """Simulate a run of the fusion loop (A* + three stages + improved DWA) among moving obstacles."""
     import json
 
-    from ..config import PLANNERS
+    from ..bundled import unknown_planner
     from ..errors import ConfigError
     from ..io import check_output_path
     from ._common import load_world
@@ -51,12 +54,9 @@ def simulate(
             check_output_path(val, opt)
     overrides = list(set_ or [])
     if planner is not None:
-        if planner not in PLANNERS:
-            import difflib
-
-            close = difflib.get_close_matches(planner, PLANNERS, n=1, cutoff=0.3)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise ConfigError(f"unknown planner {planner!r}{hint} (one of {', '.join(PLANNERS)})", source="--planner")
+        problem = unknown_planner(planner)
+        if problem:
+            raise ConfigError(problem, source="--planner")
         overrides.insert(0, f'planner="{planner}"')
     if stop_on_collision:
         overrides.append("sim.stop_on_collision=true")

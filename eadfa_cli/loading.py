@@ -1,0 +1,225 @@
+"""Loading a scenario: file reading (TOML, YAML, JSON), merging, ``--set`` overrides, one-line
+validation errors.
+
+Resolution order, later ones winning: the bundled ``configs/default.toml``, the planner preset
+(``configs/planners/NAME.toml``), the scenario file, the command line's ``--map/--start/--goal``,
+then each ``--set dotted.key=value`` in order. Every error names the file (or ``--set``) and the key.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import json
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ValidationError
+
+from .bundled import bundled_dir, bundled_planners, bundled_scenarios, resolve_ref, unknown_planner
+from .config import Scenario
+from .errors import ConfigError, InputFileError
+
+
+# ---------------------------------------------------------------------------------------------
+# reading files
+
+
+def read_config_file(path: Path) -> dict[str, Any]:
+    if not path.exists():
+        raise InputFileError("no such file", source=str(path))
+    if path.is_dir():
+        raise InputFileError("is a directory, not a config file", source=str(path))
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise InputFileError(f"cannot read: {exc.strerror or exc}", source=str(path)) from exc
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ConfigError("not UTF-8 text", source=str(path)) from None
+    ext = path.suffix.lower()
+    try:
+        if ext in (".yaml", ".yml"):
+            import yaml
+
+            data = yaml.safe_load(text)
+        elif ext == ".json":
+            data = json.loads(text)
+        else:
+            data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"malformed TOML: {exc}", source=str(path)) from None
+    except json.JSONDecodeError as exc:
+        raise ConfigError(f"malformed JSON: {exc.msg} at line {exc.lineno}", source=str(path)) from None
+    except Exception as exc:  # yaml.YAMLError
+        raise ConfigError(f"malformed YAML: {str(exc).splitlines()[0]}", source=str(path)) from None
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError("top level must be a table/mapping", source=str(path))
+    return data
+
+
+def _flatten(d: dict, prefix: str = "") -> list[str]:
+    out = []
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        out.append(key)
+        if isinstance(v, dict):
+            out.extend(_flatten(v, key + "."))
+    return out
+
+
+def deep_merge(base: dict, over: dict, sources: dict[str, str], source: str, prefix: str = "") -> dict:
+    out = dict(base)
+    for k, v in over.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = deep_merge(out[k], v, sources, source, key + ".")
+        else:
+            out[k] = copy.deepcopy(v)
+            sources[key] = source
+            if isinstance(v, dict):
+                for sub in _flatten(v, key + "."):
+                    sources[sub] = source
+    return out
+
+
+def parse_override(item: str) -> tuple[list[str], Any]:
+    """``a.b.c=value``; value read as a TOML value (numbers, booleans, arrays, inline tables,
+    quoted strings), else as JSON (a sweep writes dict values that way), else as a bare string."""
+    if "=" not in item:
+        raise ConfigError(f"expected dotted.key=value, got {item!r}", source="--set")
+    key, _, value = item.partition("=")
+    key = key.strip()
+    if not key or any(not p for p in key.split(".")):
+        raise ConfigError(f"bad key {key!r}", source="--set")
+    value = value.strip()
+    try:
+        parsed = tomllib.loads(f"v = {value}")["v"]
+    except tomllib.TOMLDecodeError:
+        try:
+            parsed = json.loads(value) if value[:1] in "{[" else value
+        except json.JSONDecodeError:
+            parsed = value
+    return key.split("."), parsed
+
+
+def apply_override(data: dict, keys: list[str], value: Any) -> None:
+    node = data
+    for k in keys[:-1]:
+        nxt = node.get(k)
+        if not isinstance(nxt, dict):
+            nxt = {}
+            node[k] = nxt
+        node = nxt
+    node[keys[-1]] = value
+
+
+# ---------------------------------------------------------------------------------------------
+# validation with one-line, key-naming errors
+
+
+def _model_at(model: type[BaseModel], loc: tuple) -> type[BaseModel] | None:
+    cur: Any = model
+    for part in loc:
+        if not (isinstance(cur, type) and issubclass(cur, BaseModel)):
+            return None
+        f = cur.model_fields.get(part)
+        if f is None:
+            return None
+        ann = f.annotation
+        cur = ann if isinstance(ann, type) and issubclass(ann, BaseModel) else None
+    return cur
+
+
+def format_validation_error(exc: ValidationError, model: type[BaseModel], sources: dict[str, str],
+                            prefix: str = "") -> str:
+    errs = exc.errors()
+    e = errs[0]
+    loc = tuple(str(p) for p in e["loc"])
+    key = prefix + ".".join(loc)
+    src = None
+    for n in range(len(loc), 0, -1):
+        src = sources.get(prefix + ".".join(loc[:n]))
+        if src:
+            break
+    msg = e["msg"]
+    if e["type"] == "extra_forbidden":
+        parent = _model_at(model, e["loc"][:-1]) if model else None
+        msg = "unknown key"
+        if parent is not None:
+            close = difflib.get_close_matches(loc[-1], list(parent.model_fields), n=1, cutoff=0.5)
+            if close:
+                msg += f"; did you mean {close[0]!r}?"
+            else:
+                msg += f" (known: {', '.join(parent.model_fields)})"
+    elif "input" in e and not isinstance(e["input"], (dict, list)):
+        msg += f" (got {e['input']!r})"
+    more = f" (and {len(errs) - 1} more error{'s' if len(errs) > 2 else ''})" if len(errs) > 1 else ""
+    return f"{src + ': ' if src else ''}{key}: {msg}{more}"
+
+
+def planner_preset(name: str) -> dict[str, Any]:
+    """The keys a planner preset sets (``configs/planners/NAME.toml``), as read from its file."""
+    presets = bundled_planners()
+    if name not in presets:
+        raise ConfigError(unknown_planner(name))
+    return read_config_file(presets[name])
+
+
+def load_scenario(ref: str | None = None, overrides: list[str] | tuple[str, ...] = (),
+                  extra: dict[str, Any] | None = None) -> tuple[Scenario, dict[str, Any]]:
+    """Resolve default.toml + planner preset + scenario (a path or a bundled name) + ``extra``
+    (a dict of keys, as the command line's ``--map/--start/--goal`` give) + ``--set`` items.
+
+    Returns the validated Scenario and the merged raw dict (with ``_base_dir``/``_source`` set)."""
+    sources: dict[str, str] = {}
+    default_path = bundled_dir("configs") / "default.toml"
+    data = deep_merge({}, read_config_file(default_path), sources, str(default_path))
+    base_dir = Path.cwd()
+    source = "<defaults>"
+    scenario_data: dict[str, Any] = {}
+    scenario_path: Path | None = None
+    if ref:
+        path = resolve_ref(ref, bundled_scenarios(), "scenario")
+        scenario_data = read_config_file(path)
+        scenario_path = path
+        base_dir = path.resolve().parent
+        source = str(path)
+    parsed = [(item, *parse_override(item)) for item in overrides]
+    planner = next((v for _, k, v in reversed(parsed) if k == ["planner"]), None)
+    planner = planner or (extra or {}).get("planner") or scenario_data.get("planner") or data.get("planner")
+    presets = bundled_planners()
+    if isinstance(planner, str) and planner in presets:
+        data = deep_merge(data, read_config_file(presets[planner]), sources, str(presets[planner]))
+    if scenario_path is not None:
+        data = deep_merge(data, scenario_data, sources, str(scenario_path))
+    if extra:
+        data = deep_merge(data, extra, sources, "command line")
+    for item, keys, value in parsed:
+        apply_override(data, keys, value)
+        sources[".".join(keys)] = f"--set {item}"
+    try:
+        scenario = Scenario.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(format_validation_error(exc, Scenario, sources)) from None
+    data["_base_dir"] = str(base_dir)
+    data["_source"] = source
+    data["_sources"] = sources
+    return scenario, data
+
+
+def resolve_map_path(scenario: Scenario, base_dir: str | Path) -> Path:
+    if not scenario.map.file:
+        raise ConfigError("map.file is not set (give a scenario, or --map FILE)")
+    p = Path(scenario.map.file).expanduser()
+    if p.is_absolute():
+        return p
+    for folder in (Path(base_dir), bundled_dir("maps")):
+        cand = folder / p
+        if cand.exists():
+            return cand
+    return Path(base_dir) / p
