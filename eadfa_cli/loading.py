@@ -21,7 +21,6 @@ from .bundled import bundled_dir, bundled_planners, bundled_scenarios, resolve_r
 from .config import Scenario
 from .errors import ConfigError, InputFileError
 
-
 # ---------------------------------------------------------------------------------------------
 # reading files
 
