@@ -34,7 +34,8 @@ class Problem:
 @cache
 def movingai(name: str) -> Problem:
     """The longest problem of the .scen (last bucket, largest optimal length)."""
-    from eadfa_cli.maps import load_map, read_scen
+    from eadfa_cli.maps import load_map
+    from eadfa_cli.movingai import read_scen
 
     grid = load_map(MOVINGAI_DIR / f"{name}.map")
     probs = read_scen(MOVINGAI_DIR / f"{name}.map.scen")

@@ -5,24 +5,24 @@ Formats (SPEC §1 frames: the files list the top row first; the loaders flip so 
   image     any image imageio reads (PNG, BMP, ...): dark (grey < threshold) = blocked
   ros       ROS map_server YAML + PGM/PNG: image relative to the YAML, resolution, origin, negate,
             occupied_thresh, free_thresh, mode trinary/scale/raw; unknown -> blocked by default
-  movingai  Moving AI ``.map`` (``type octile``); ``.scen`` problem files via ``read_scen``
+  movingai  Moving AI ``.map`` (``type octile``): ``movingai.py``, with the ``.scen`` problem files
 """
 
 from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .errors import InputFileError, MapError
+from .errors import MapError
+from .mapio import MAX_CELLS_DEFAULT, check_size, decode_text, grid_from_rows, read_bytes
+from .movingai import load_movingai
 from .types import Grid
 
 FORMATS = ("auto", "text", "image", "ros", "movingai")
 _IMAGE_EXT = {".png", ".bmp", ".gif", ".jpg", ".jpeg", ".tif", ".tiff", ".pgm", ".pbm", ".ppm"}
-MAX_CELLS_DEFAULT = 50_000_000
 
 
 def detect_format(path: Path) -> str:
@@ -36,46 +36,8 @@ def detect_format(path: Path) -> str:
     return "text"
 
 
-def _read_bytes(path: Path) -> bytes:
-    if not path.exists():
-        raise InputFileError("no such file", source=str(path))
-    if path.is_dir():
-        raise InputFileError("is a directory, not a map file", source=str(path))
-    try:
-        return path.read_bytes()
-    except OSError as exc:
-        raise InputFileError(f"cannot read: {exc.strerror or exc}", source=str(path)) from exc
-
-
-def _decode(path: Path, data: bytes) -> str:
-    if b"\x00" in data:
-        raise MapError("binary data where a text map was expected", source=str(path))
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise MapError(f"not UTF-8 text (byte {exc.start})", source=str(path)) from None
-
-
-def _check_size(path: Path, rows: int, cols: int, max_cells: int) -> None:
-    if rows * cols > max_cells:
-        raise MapError(
-            f"{cols}x{rows} = {rows * cols} cells exceeds the limit of {max_cells} (raise map.max_cells)",
-            source=str(path),
-        )
-
-
-def _finish(path: Path, top_first: np.ndarray, res: float, origin, fmt: str, **meta) -> Grid:
-    occ = np.ascontiguousarray(top_first[::-1], dtype=np.uint8)
-    if occ.size == 0:
-        raise MapError("map has no cells", source=str(path))
-    if not (occ == 0).any():
-        raise MapError("map has no free cell", source=str(path))
-    return Grid(occ=occ, res=float(res), origin=(float(origin[0]), float(origin[1])), source=str(path),
-                meta={"format": fmt, **meta})
-
-
 def load_text(path: Path, res: float = 1.0, origin=(0.0, 0.0), max_cells: int = MAX_CELLS_DEFAULT) -> Grid:
-    text = _decode(path, _read_bytes(path))
+    text = decode_text(path, read_bytes(path))
     lines = [ln.rstrip("\r\n \t") for ln in text.splitlines()]
     while lines and not lines[-1]:
         lines.pop()
@@ -99,60 +61,8 @@ def load_text(path: Path, res: float = 1.0, origin=(0.0, 0.0), max_cells: int = 
                 raise MapError(f"line {i} column {j}: unknown cell character {ch!r} (use # or 1 for blocked, "
                                ". or 0 for free)", source=str(path))
         rows.append(row)
-    _check_size(path, len(rows), width, max_cells)
-    return _finish(path, np.array(rows, dtype=np.uint8), res, origin, "text")
-
-
-def load_movingai(path: Path, res: float = 1.0, origin=(0.0, 0.0), max_cells: int = MAX_CELLS_DEFAULT) -> Grid:
-    """Moving AI ``.map``: ``.``/``G``/``S`` passable, ``@``/``O``/``T``/``W`` blocked."""
-    text = _decode(path, _read_bytes(path))
-    lines = text.splitlines()
-    if not any(ln.strip() == "map" for ln in lines):
-        raise MapError("missing 'map' line: not a Moving AI .map file", source=str(path))
-    header: dict[str, str] = {}
-    k = 0
-    while k < len(lines) and lines[k].strip() != "map":
-        parts = lines[k].split()
-        if len(parts) == 2:
-            header[parts[0]] = parts[1]
-        elif parts:
-            raise MapError(f"line {k + 1}: malformed header line {lines[k].strip()!r}", source=str(path))
-        k += 1
-    if k == len(lines):
-        raise MapError("missing 'map' line: not a Moving AI .map file", source=str(path))
-    for key in ("type", "height", "width"):
-        if key not in header:
-            raise MapError(f"missing header key {key!r}", source=str(path))
-    if header["type"] != "octile":
-        raise MapError(f"unsupported map type {header['type']!r} (only 'octile')", source=str(path))
-    try:
-        h, w = int(header["height"]), int(header["width"])
-    except ValueError:
-        raise MapError("height/width are not integers", source=str(path)) from None
-    if h <= 0 or w <= 0:
-        raise MapError(f"height {h} / width {w} must be positive", source=str(path))
-    _check_size(path, h, w, max_cells)
-    body = [ln.rstrip("\r\n") for ln in lines[k + 1:]]
-    while body and not body[-1].strip():
-        body.pop()
-    if len(body) != h:
-        raise MapError(f"header says height {h} but {len(body)} rows follow", source=str(path))
-    lut = np.full(256, 255, np.uint8)
-    for ch in ".GS":
-        lut[ord(ch)] = 0
-    for ch in "@OTW":
-        lut[ord(ch)] = 1
-    grid = np.empty((h, w), np.uint8)
-    for i, ln in enumerate(body):
-        if len(ln) != w:
-            raise MapError(f"row {i} has {len(ln)} cells, header says width {w}", source=str(path))
-        raw = np.frombuffer(ln.encode("latin-1", "replace"), np.uint8)
-        vals = lut[raw]
-        if (vals == 255).any():
-            j = int(np.argmax(vals == 255))
-            raise MapError(f"row {i} column {j}: unknown terrain {ln[j]!r}", source=str(path))
-        grid[i] = vals
-    return _finish(path, grid, res, origin, "movingai")
+    check_size(path, len(rows), width, max_cells)
+    return grid_from_rows(path, np.array(rows, dtype=np.uint8), res, origin, "text")
 
 
 def _read_pgm(path: Path, data: bytes) -> np.ndarray:
@@ -213,7 +123,7 @@ def _read_pgm(path: Path, data: bytes) -> np.ndarray:
 
 def _read_image(path: Path) -> np.ndarray:
     """Grey uint8 (rows, cols), top row first."""
-    data = _read_bytes(path)
+    data = read_bytes(path)
     if data[:2] in (b"P5", b"P2") or path.suffix.lower() == ".pgm":
         return _read_pgm(path, data)
     import imageio.v3 as iio
@@ -257,8 +167,8 @@ def _to_255(path: Path, img: np.ndarray) -> np.ndarray:
 def load_image(path: Path, res: float = 1.0, origin=(0.0, 0.0), threshold: float = 0.5,
                max_cells: int = MAX_CELLS_DEFAULT) -> Grid:
     img = _read_image(path)
-    _check_size(path, *img.shape, max_cells)
-    return _finish(path, (img < threshold * 255.0).astype(np.uint8), res, origin, "image")
+    check_size(path, *img.shape, max_cells)
+    return grid_from_rows(path, (img < threshold * 255.0).astype(np.uint8), res, origin, "image")
 
 
 def load_ros(path: Path, unknown_blocked: bool = True, max_cells: int = MAX_CELLS_DEFAULT) -> Grid:
@@ -267,7 +177,7 @@ def load_ros(path: Path, unknown_blocked: bool = True, max_cells: int = MAX_CELL
     unknown to a binary planner). raw: v itself is the occupancy 0..100, >100 unknown."""
     import yaml
 
-    text = _decode(path, _read_bytes(path))
+    text = decode_text(path, read_bytes(path))
     try:
         doc = yaml.safe_load(text)
     except yaml.YAMLError as exc:
@@ -312,7 +222,7 @@ def load_ros(path: Path, unknown_blocked: bool = True, max_cells: int = MAX_CELL
     if not img_path.exists():
         raise MapError(f"image {doc['image']!r} not found (looked for {img_path})", source=str(path))
     img = _read_image(img_path).astype(np.float64)
-    _check_size(img_path, *img.shape, max_cells)
+    check_size(img_path, *img.shape, max_cells)
     unknown_val = 1 if unknown_blocked else 0
     if mode == "raw":
         occupied = img > occ_t * 100.0
@@ -325,7 +235,7 @@ def load_ros(path: Path, unknown_blocked: bool = True, max_cells: int = MAX_CELL
         free = p < free_t
         unknown = ~(occupied | free)
     grid = np.where(occupied, 1, np.where(unknown, unknown_val, 0)).astype(np.uint8)
-    return _finish(path, grid, res, (origin[0], origin[1]), "ros", image=str(img_path), mode=mode,
+    return grid_from_rows(path, grid, res, (origin[0], origin[1]), "ros", image=str(img_path), mode=mode,
                    unknown_cells=int(unknown.sum()))
 
 
@@ -372,54 +282,3 @@ def inflate(grid: Grid, radius: float) -> Grid:
     occ = ((grid.occ != 0) | (field < radius)).astype(np.uint8)
     meta = {**grid.meta, "inflation_radius": radius}
     return Grid(occ=occ, res=grid.res, origin=grid.origin, source=grid.source, meta=meta)
-
-
-# ---------------------------------------------------------------------------------------------
-# Moving AI scenario files
-
-
-@dataclass(frozen=True)
-class ScenProblem:
-    bucket: int
-    map_name: str
-    width: int
-    height: int
-    start: tuple[int, int]  # (x, y) Moving AI: x = column, y = row from the top
-    goal: tuple[int, int]
-    optimal: float
-    optimal_text: str
-    line: int
-
-    @property
-    def tolerance(self) -> float:
-        """One unit of the last printed digit. Files print 8 decimals or 6 significant digits,
-        and the 6-digit ones truncate rather than round (AcrosstheCape: 234.76450 is printed
-        234.764), so half a unit would reject correct lengths."""
-        t = self.optimal_text
-        decimals = len(t.split(".", 1)[1]) if "." in t else 0
-        tol = 10.0 ** (-decimals)
-        if self.optimal > 0:
-            tol = min(tol, 10.0 ** (math.floor(math.log10(self.optimal)) - 5))
-        return tol + 1e-9 * max(1.0, self.optimal)
-
-
-def read_scen(path: str | os.PathLike) -> list[ScenProblem]:
-    path = Path(path)
-    text = _decode(path, _read_bytes(path))
-    lines = text.splitlines()
-    if not lines or not lines[0].strip().lower().startswith("version"):
-        raise MapError("first line must be 'version N': not a Moving AI .scen file", source=str(path))
-    out = []
-    for i, ln in enumerate(lines[1:], start=2):
-        if not ln.strip():
-            continue
-        parts = ln.split("\t") if "\t" in ln else ln.split()
-        if len(parts) != 9:
-            raise MapError(f"line {i}: expected 9 fields, got {len(parts)}", source=str(path))
-        try:
-            b, w, h, sx, sy, gx, gy = (int(parts[k]) for k in (0, 2, 3, 4, 5, 6, 7))
-            opt = float(parts[8])
-        except ValueError:
-            raise MapError(f"line {i}: malformed numbers", source=str(path)) from None
-        out.append(ScenProblem(b, parts[1], w, h, (sx, sy), (gx, gy), opt, parts[8].strip(), i))
-    return out

@@ -6,7 +6,7 @@ file / key / option and the problem, no traceback anywhere, nothing on stdout, a
 behind in the working folder (no output, no ``.OUT.png.*.part`` temp file).
 
 The fixture files are generated in ``tmp_path`` by each case; ``CASES`` is the table.
-Cases that expose a bug outside maps.py/io.py are ``xfail(strict=True)``, the reason names the bug.
+Cases that expose a bug outside the map loaders and io.py are ``xfail(strict=True)``, the reason names the bug.
 """
 
 from __future__ import annotations
@@ -155,7 +155,7 @@ def _close_bundled(name: str) -> bool:
 SCEN9_RE = (r"paper-20x20-s9.*did you mean" if _close_bundled("paper-20x20-s9")
             else r"no scenario file or bundled scenario named 'paper-20x20-s9'")
 
-# bugs outside maps.py / io.py: the case stays in the table, marked xfail(strict=True)
+# bugs outside the map loaders and io.py: the case stays in the table, marked xfail(strict=True)
 BUG_USAGE = ("cli.py catches click.exceptions.*, but typer>=0.23 raises its vendored typer._click "
              "exceptions: usage errors become 'internal error: ...' with exit 1")
 ROOT_SKIP = pytest.mark.skipif(hasattr(os, "geteuid") and os.geteuid() == 0,

@@ -9,7 +9,8 @@ import pytest
 from conftest import ROOT, SHARED_DATA, needs_shared
 
 from eadfa_cli.errors import MapError
-from eadfa_cli.maps import load_map, read_scen
+from eadfa_cli.maps import load_map
+from eadfa_cli.movingai import read_scen
 
 EXTERNAL = ROOT / "maps" / "external"
 

@@ -7,8 +7,8 @@ import json
 import pytest
 from conftest import ROOT, SHARED_DATA, needs_shared
 
-from eadfa_cli.commands._scen import check_scen
-from eadfa_cli.maps import load_map, read_scen
+from eadfa_cli.maps import load_map
+from eadfa_cli.movingai import check_scen, read_scen
 
 SHARED_SCENS = sorted((SHARED_DATA / "movingai").glob("*.map.scen")) if SHARED_DATA.is_dir() else []
 
