@@ -118,7 +118,7 @@ def _same(a, b) -> bool:
 
 
 def run(quick: bool, out: dict) -> list[Table]:
-    from eadfa_cli.commands._common import load_world
+    from eadfa_cli.world import load_world
 
     runs = 5
     names = [PROFILED] if quick else scenarios()

@@ -13,7 +13,7 @@ PAPER = ("paper-20x20-s1", "paper-20x20-s2", "paper-30x30-s1", "paper-30x30-s2")
 COMPILE_CODE = """
 import json, time
 t0 = time.perf_counter()
-from eadfa_cli.commands._common import load_world
+from eadfa_cli.world import load_world
 from eadfa_cli.global_planner import plan
 scn, raw, grid, _ = load_world("paper-20x20-s1", [], {})
 t1 = time.perf_counter()
@@ -27,8 +27,8 @@ print(json.dumps({"import_s": t1 - t0, "first_s": t2 - t1, "second_s": t3 - t2})
 
 def worlds(quick: bool):
     """(label, Grid, start, goal) in world coordinates: the A* problems and the paper scenarios."""
-    from eadfa_cli.commands._common import load_world
     from eadfa_cli.types import Grid
+    from eadfa_cli.world import load_world
 
     for p in maps.problems(quick):
         grid = Grid(occ=p.occ, res=1.0)

@@ -1,4 +1,4 @@
-"""A* -> chain of optimiser plugins -> PlanResult (SPEC §2-3, §7)."""
+"""A* -> chain of optimiser plugins -> PlanResult (SPEC §2-3, §7), and its table rows and JSON document."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ from dataclasses import dataclass
 import numpy as np
 from pydantic import ValidationError
 
-from . import registry
-from .config import GlobalPlannerConfig, RobotConfig
+from . import __version__, registry
+from .config import GlobalPlannerConfig, RobotConfig, Scenario, config_hash
 from .errors import ConfigError, GoalInvalid, NoPathFound, PluginError, StartInvalid
 from .plugin_api import GlobalOptimizer, OptimiseContext
 from .types import Grid, PathStats, PlanResult, Stage
@@ -172,3 +172,41 @@ def plan(grid: Grid, start, goal, cfg: GlobalPlannerConfig, robot: RobotConfig,
     for link, pts, elapsed in done:
         stages.append(Stage(link.name, link.plugin, pts, path_stats(pts, grid, field, elapsed)))
     return PlanResult(start=start, goal=goal, stages=tuple(stages), d_th=d_th, expansions=expansions)
+
+
+def stage_rows(result: PlanResult) -> list[dict]:
+    """One row per stage (SPEC §7 global-path metrics), with its length change from the A* path in %."""
+    base = result.stages[0].stats.length
+    rows = []
+    for st in result.stages:
+        s = st.stats
+        rows.append({
+            "name": st.name,
+            "plugin": st.plugin,
+            "length": s.length,
+            "change_pct": 100.0 * (s.length - base) / base if base > 0 else 0.0,
+            "transition_points": s.transition_points,
+            "turning_deg": s.turning_deg,
+            "min_clearance": s.min_clearance,
+            "time_s": s.time_s,
+        })
+    return rows
+
+
+def plan_document(result: PlanResult, scn: Scenario, grid: Grid) -> dict:
+    """The one-object JSON of ``eadfa plan --json``: the map, every stage's row, the final path and
+    the resolved config with its hash."""
+    return {
+        "version": __version__,
+        "config_hash": config_hash(scn),
+        "scenario": scn.name,
+        "map": {"file": grid.source, "cols": grid.shape[1], "rows": grid.shape[0], "resolution": grid.res,
+                "origin": list(grid.origin), **{k: v for k, v in grid.meta.items() if k != "image"}},
+        "start": list(result.start),
+        "goal": list(result.goal),
+        "d_th": result.d_th,
+        "expansions": result.expansions,
+        "stages": stage_rows(result),
+        "path": result.final.points.tolist(),
+        "config": scn.model_dump(mode="json"),
+    }

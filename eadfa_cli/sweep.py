@@ -132,10 +132,10 @@ _WORLD_CACHE: dict[tuple, Any] = {}
 def execute(spec: RunSpec) -> dict:
     """One run -> one JSONL record (metrics, cell, seed, config hash). Runs in a worker process."""
     from . import __version__
-    from .commands._common import load_world
     from .config import config_hash
     from .errors import EadfaError
     from .sim import simulate
+    from .world import load_world
 
     key = (spec.cell.scenario, spec.overrides)
     try:

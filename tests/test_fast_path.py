@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from eadfa_cli.bundled import bundled_scenarios
-from eadfa_cli.commands._common import load_world
 from eadfa_cli.sim import simulate
+from eadfa_cli.world import load_world
 
 SCENARIOS = sorted(bundled_scenarios())
 PLANNERS = ("ea-dfa", "ea-dfa+", "dwa")
@@ -268,7 +268,7 @@ def test_runs_without_the_jit_too():
     """NUMBA_DISABLE_JIT=1: the kernels as plain Python give the same short run on both paths."""
     code = (
         "import json, numpy as np\n"
-        "from eadfa_cli.commands._common import load_world\n"
+        "from eadfa_cli.world import load_world\n"
         "from eadfa_cli.sim import simulate\n"
         "out = []\n"
         "for fast in ('true', 'false'):\n"

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import pytest
 
-from eadfa_cli.commands._common import load_world
 from eadfa_cli.sim import simulate
+from eadfa_cli.world import load_world
 
 PAPER = ["paper-20x20-s1", "paper-20x20-s2", "paper-30x30-s1", "paper-30x30-s2"]
 

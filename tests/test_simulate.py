@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from eadfa_cli.commands._common import load_world
 from eadfa_cli.sim import simulate
+from eadfa_cli.world import load_world
 
 SCEN = "paper-20x20-s2"
 

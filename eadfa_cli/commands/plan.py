@@ -81,10 +81,8 @@ def plan(
 def _run_plan(scenario, map_file, start, goal, optimizers, overrides, as_json, plot) -> int:
     import json
 
-    from .. import __version__
-    from ..config import config_hash
     from ..io import check_output_path
-    from ._common import load_world, stage_rows
+    from ..world import load_world
 
     extra = {}
     if map_file:
@@ -100,6 +98,7 @@ def _run_plan(scenario, map_file, start, goal, optimizers, overrides, as_json, p
     scn, _raw, grid, loaded = load_world(scenario, overrides, extra)
     from ..errors import ConfigError
     from ..global_planner import plan as run_planner
+    from ..global_planner import plan_document, stage_rows
 
     for what in ("start", "goal"):
         if getattr(scn, what) is None:
@@ -110,28 +109,14 @@ def _run_plan(scenario, map_file, start, goal, optimizers, overrides, as_json, p
         if not chain:
             raise ConfigError("empty optimiser chain (use 'none' for A* only)", source="--optimizers")
     result = run_planner(grid, scn.start, scn.goal, scn.global_planner, scn.robot, chain)
-    rows = stage_rows(result)
     if plot is not None:
         from ..render.plot import plot_plan
 
         plot_plan(grid, result, plot, title=scn.name, loaded=loaded)
     if as_json:
-        doc = {
-            "version": __version__,
-            "config_hash": config_hash(scn),
-            "scenario": scn.name,
-            "map": {"file": grid.source, "cols": grid.shape[1], "rows": grid.shape[0], "resolution": grid.res,
-                    "origin": list(grid.origin), **{k: v for k, v in grid.meta.items() if k != "image"}},
-            "start": list(result.start),
-            "goal": list(result.goal),
-            "d_th": result.d_th,
-            "expansions": result.expansions,
-            "stages": rows,
-            "path": result.final.points.tolist(),
-            "config": scn.model_dump(mode="json"),
-        }
-        print(json.dumps(doc))
+        print(json.dumps(plan_document(result, scn, grid)))
         return 0
+    rows = stage_rows(result)
     from rich.console import Console
 
     from ..render.tables import plan_table

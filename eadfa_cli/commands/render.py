@@ -34,7 +34,7 @@ def render(
     from ..errors import ConfigError
     from ..io import check_output_path
     from ..results import load_run
-    from ._common import load_grids
+    from ..world import load_grids
 
     for opt, val in (("--gif", gif), ("--plot", plot)):
         if val is not None:

@@ -46,7 +46,7 @@ def simulate(
     from ..bundled import unknown_planner
     from ..errors import ConfigError
     from ..io import check_output_path
-    from ._common import load_world
+    from ..world import load_world
     from .plan import _point
 
     for opt, val in (("--out", out), ("--gif", gif), ("--plot", plot)):
