@@ -13,6 +13,7 @@ from pydantic import ValidationError
 from . import __version__, registry
 from .config import GlobalPlannerConfig, RobotConfig, Scenario, config_hash
 from .errors import ConfigError, GoalInvalid, NoPathFound, PluginError, StartInvalid
+from .loading import load_scenario
 from .plugin_api import GlobalOptimizer, OptimiseContext
 from .types import Grid, PathStats, PlanResult, Stage
 
@@ -135,11 +136,18 @@ def astar_points(grid: Grid, start, goal) -> tuple[np.ndarray, int, float]:
     return pts, int(expansions), elapsed
 
 
-def plan(grid: Grid, start, goal, cfg: GlobalPlannerConfig, robot: RobotConfig,
+def plan(grid: Grid, start, goal, cfg: GlobalPlannerConfig | None = None, robot: RobotConfig | None = None,
          optimizers: list[str] | None = None, field: np.ndarray | None = None) -> PlanResult:
-    """Plan Start -> Target: A*, then each optimiser of the chain, every stage timed."""
+    """Plan Start -> Target (world coordinates, m): A*, then each optimiser of the chain, every
+    stage timed. ``cfg``/``robot`` left out: those of ``configs/default.toml``. ``optimizers``
+    replaces ``cfg.optimizers`` (instance or plugin names); ``field``: the grid's clearance field,
+    if already computed."""
     from .maps import clearance_field
 
+    if cfg is None or robot is None:
+        defaults = load_scenario()[0]
+        cfg = defaults.global_planner if cfg is None else cfg
+        robot = defaults.robot if robot is None else robot
     chain = build_chain(cfg, optimizers)
     start = (float(start[0]), float(start[1]))
     goal = (float(goal[0]), float(goal[1]))
