@@ -97,7 +97,7 @@ def _measure(scn, grid, runs: int) -> dict:
 
 
 def run(quick: bool, out: dict) -> list[Table]:
-    from eadfa_cli.commands._common import load_world
+    from eadfa_cli.world import load_world
 
     runs = 5
     names = [PROFILED] if quick else scenarios()

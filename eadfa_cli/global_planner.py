@@ -1,4 +1,4 @@
-"""A* -> chain of optimiser plugins -> PlanResult (SPEC §2-3, §7)."""
+"""A* -> chain of optimiser plugins -> PlanResult (SPEC §2-3, §7), and its table rows and JSON document."""
 
 from __future__ import annotations
 
@@ -10,9 +10,10 @@ from dataclasses import dataclass
 import numpy as np
 from pydantic import ValidationError
 
-from . import registry
-from .config import GlobalPlannerConfig, RobotConfig
+from . import __version__, registry
+from .config import GlobalPlannerConfig, RobotConfig, Scenario, config_hash
 from .errors import ConfigError, GoalInvalid, NoPathFound, PluginError, StartInvalid
+from .loading import load_scenario
 from .plugin_api import GlobalOptimizer, OptimiseContext
 from .types import Grid, PathStats, PlanResult, Stage
 
@@ -135,11 +136,18 @@ def astar_points(grid: Grid, start, goal) -> tuple[np.ndarray, int, float]:
     return pts, int(expansions), elapsed
 
 
-def plan(grid: Grid, start, goal, cfg: GlobalPlannerConfig, robot: RobotConfig,
+def plan(grid: Grid, start, goal, cfg: GlobalPlannerConfig | None = None, robot: RobotConfig | None = None,
          optimizers: list[str] | None = None, field: np.ndarray | None = None) -> PlanResult:
-    """Plan Start -> Target: A*, then each optimiser of the chain, every stage timed."""
+    """Plan Start -> Target (world coordinates, m): A*, then each optimiser of the chain, every
+    stage timed. ``cfg``/``robot`` left out: those of ``configs/default.toml``. ``optimizers``
+    replaces ``cfg.optimizers`` (instance or plugin names); ``field``: the grid's clearance field,
+    if already computed."""
     from .maps import clearance_field
 
+    if cfg is None or robot is None:
+        defaults = load_scenario()[0]
+        cfg = defaults.global_planner if cfg is None else cfg
+        robot = defaults.robot if robot is None else robot
     chain = build_chain(cfg, optimizers)
     start = (float(start[0]), float(start[1]))
     goal = (float(goal[0]), float(goal[1]))
@@ -172,3 +180,41 @@ def plan(grid: Grid, start, goal, cfg: GlobalPlannerConfig, robot: RobotConfig,
     for link, pts, elapsed in done:
         stages.append(Stage(link.name, link.plugin, pts, path_stats(pts, grid, field, elapsed)))
     return PlanResult(start=start, goal=goal, stages=tuple(stages), d_th=d_th, expansions=expansions)
+
+
+def stage_rows(result: PlanResult) -> list[dict]:
+    """One row per stage (SPEC §7 global-path metrics), with its length change from the A* path in %."""
+    base = result.stages[0].stats.length
+    rows = []
+    for st in result.stages:
+        s = st.stats
+        rows.append({
+            "name": st.name,
+            "plugin": st.plugin,
+            "length": s.length,
+            "change_pct": 100.0 * (s.length - base) / base if base > 0 else 0.0,
+            "transition_points": s.transition_points,
+            "turning_deg": s.turning_deg,
+            "min_clearance": s.min_clearance,
+            "time_s": s.time_s,
+        })
+    return rows
+
+
+def plan_document(result: PlanResult, scn: Scenario, grid: Grid) -> dict:
+    """The one-object JSON of ``eadfa plan --json``: the map, every stage's row, the final path and
+    the resolved config with its hash."""
+    return {
+        "version": __version__,
+        "config_hash": config_hash(scn),
+        "scenario": scn.name,
+        "map": {"file": grid.source, "cols": grid.shape[1], "rows": grid.shape[0], "resolution": grid.res,
+                "origin": list(grid.origin), **{k: v for k, v in grid.meta.items() if k != "image"}},
+        "start": list(result.start),
+        "goal": list(result.goal),
+        "d_th": result.d_th,
+        "expansions": result.expansions,
+        "stages": stage_rows(result),
+        "path": result.final.points.tolist(),
+        "config": scn.model_dump(mode="json"),
+    }

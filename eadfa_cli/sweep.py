@@ -17,9 +17,10 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from .config import bundled_dir, format_validation_error, read_config_file, resolve_ref
+from .bundled import bundled_configs, resolve_ref
 from .errors import ConfigError
 from .io import atomic_write_text
+from .loading import format_validation_error, read_config_file
 from .stats import summarise
 
 METRICS = ("length", "travel_time", "avg_speed", "min_gap", "heading_change_deg", "steps", "step_ms",
@@ -56,7 +57,7 @@ class SweepConfig(BaseModel):
 
 
 def bundled_sweeps() -> dict[str, Path]:
-    return {p.stem: p for p in sorted((bundled_dir("configs") / "sweeps").glob("*.toml"))}
+    return bundled_configs("sweeps")
 
 
 def load_sweep(ref: str) -> SweepConfig:
@@ -131,10 +132,10 @@ _WORLD_CACHE: dict[tuple, Any] = {}
 def execute(spec: RunSpec) -> dict:
     """One run -> one JSONL record (metrics, cell, seed, config hash). Runs in a worker process."""
     from . import __version__
-    from .commands._common import load_world
     from .config import config_hash
     from .errors import EadfaError
     from .sim import simulate
+    from .world import load_world
 
     key = (spec.cell.scenario, spec.overrides)
     try:

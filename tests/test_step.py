@@ -218,13 +218,9 @@ def _twin_config(lp: LocalPlanner):
     {"weights": {"heading": 0.05, "velocity": 0.2}, "saturation": False, "weighting": "fixed"},
 ])
 def test_kernels_match_the_readable_twin_on_random_steps(sets):
-    from eadfa_cli.config import load_scenario
-    from eadfa_cli.maps import load_map
+    from eadfa_cli.world import load_world
 
-    scn, raw_cfg = load_scenario("paper-20x20-s2")
-    from eadfa_cli.config import resolve_map_path
-
-    grid = load_map(resolve_map_path(scn, raw_cfg["_base_dir"]), "auto")
+    scn, _, grid, _ = load_world("paper-20x20-s2", [], {})
     lp = LocalPlanner(LocalPlannerConfig(**{**scn.local_planner.model_dump(), **sets}), scn.robot, grid)
     cfg = _twin_config(lp)
     occ = grid.occ.tolist()
