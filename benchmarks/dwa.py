@@ -169,7 +169,6 @@ def pmp_setup(occ, p, radius):
 
 def run(quick: bool, out: dict) -> list[Table]:
     from eadfa_cli.kernels.layouts import WINDOW, one
-    from eadfa_cli.loading import load_scenario
     from eadfa_cli.kernels.rollout import dwa_rollouts
     from eadfa_cli.loading import load_scenario
 

@@ -4,13 +4,8 @@ from __future__ import annotations
 
 import functools
 import importlib.resources
-import sys
+import tomllib
 from typing import Any
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 PAPER_FILE = "paper.toml"
 
