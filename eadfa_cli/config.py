@@ -107,10 +107,6 @@ class SimConfig(_Model):
     jitter: bool = False
     jitter_pos: float = Field(0.1, ge=0, description="m")
     jitter_speed: float = Field(0.05, ge=0, lt=1, description="fraction")
-    record_candidates: bool = False
-    fast: bool = Field(True, exclude=True,
-                       description="numba fast path when every plugin in use is built in (same numbers; "
-                                   "false = the Python path); not part of the config hash")
 
 
 class ObstacleConfig(_Model):
