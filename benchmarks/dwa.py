@@ -33,9 +33,11 @@ import numpy as np
 from eadfa_cli.kernels.layouts import OBSTACLE_STATE, WINDOW, one
 from eadfa_cli.kernels.rollout import dwa_rollouts
 occ = np.zeros((30, 30), np.uint8); occ[9:16, 12:14] = 1
-window = one(WINDOW, v_min=0.0, v_max=0.8, w_max=0.698, a_v=0.2, a_w=0.873, v_res=0.01, w_res=0.01745, dt=0.1,
-             predict_time=3.0, radius=0.4, cap=5.4)
-args = (occ, 1.0, 0.0, 0.0, window, 9.5, 11.5, 0.3, 0.4, 0.0, np.zeros(0, OBSTACLE_STATE), 2, False)
+window = one(WINDOW, v_min=0.0, v_max=0.8, w_max=0.698, a_v=0.2, a_w=0.873, v_res=0.01, w_res=0.01745,
+             v_samples=21, w_samples=41, dt=0.1, predict_time=3.0, gap_cap=5.0)
+field = np.full(occ.shape, 1.0)
+circles = np.array([[0.0, 0.0, 0.4]])
+args = (occ, field, 1.0, 0.0, 0.0, window, circles, 9.5, 11.5, 0.3, 0.4, 0.0, np.zeros(0, OBSTACLE_STATE), 2, False)
 t1 = time.perf_counter()
 dwa_rollouts(*args)
 t2 = time.perf_counter()
@@ -104,18 +106,18 @@ def timed_batches(fn, runs: int, target_s: float = 0.03) -> Timing:
 
 def call_floor(kargs, nc: int, n: int, runs: int) -> dict:
     """What a call costs before any rollout work, at the kernel's own arguments: numba's dispatch
-    of the 13 arguments (a kernel returning one float), and that plus allocating and returning
+    of the 15 arguments (a kernel returning one float), and that plus allocating and returning
     outputs shaped like ``dwa_rollouts``' (the candidates, no trajectories)."""
     from numba import njit
 
     from eadfa_cli.kernels.layouts import CANDIDATE
 
     @njit(cache=False)
-    def dispatch_only(occ, res, ox, oy, window, x, y, theta, v_c, w_c, dyn, dyn_mode, want_traj):
+    def dispatch_only(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c, dyn, dyn_mode, want_traj):
         return x
 
     @njit(cache=False)
-    def with_outputs(occ, res, ox, oy, window, x, y, theta, v_c, w_c, dyn, dyn_mode, want_traj):
+    def with_outputs(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c, dyn, dyn_mode, want_traj):
         return np.empty(nc, CANDIDATE), np.empty((0, n + 1, 3))
 
     dispatch_only(*kargs)
@@ -171,6 +173,8 @@ def run(quick: bool, out: dict) -> list[Table]:
     from eadfa_cli.kernels.layouts import WINDOW, one
     from eadfa_cli.kernels.rollout import dwa_rollouts
     from eadfa_cli.loading import load_scenario
+    from eadfa_cli.maps import clearance_field
+    from eadfa_cli.types import Grid
 
     from .dwa_numpy import blocked_squares, dwa_rollouts_numpy
 
@@ -180,6 +184,8 @@ def run(quick: bool, out: dict) -> list[Table]:
     radius = robot.radius
     cap = radius + max(lp.clearance_cap, robot.v_max ** 2 / (2.0 * robot.a_v) + 1e-6)  # as LocalPlanner
     occ = make_map()
+    field = clearance_field(Grid(occ=occ))
+    circles = np.array([[0.0, 0.0, radius]])
     squares = blocked_squares(occ, 1.0, 0.0, 0.0)
     x, y, th, v_c, w_c = STATE
     counts = (0, 10, 100)
@@ -205,8 +211,8 @@ def run(quick: bool, out: dict) -> list[Table]:
             print(f"python-motion-planning DWA skipped: {pmp_reason}")
         for k in counts:
             dyn = make_obstacles(k, occ)
-            window = one(WINDOW, **p, radius=radius, cap=cap)
-            kargs = (occ, 1.0, 0.0, 0.0, window, x, y, th, v_c, w_c, dyn, 2, False)
+            window = one(WINDOW, **p, v_samples=0, w_samples=0, gap_cap=cap - radius)
+            kargs = (occ, field, 1.0, 0.0, 0.0, window, circles, x, y, th, v_c, w_c, dyn, 2, False)
             cols5 = [np.ascontiguousarray(dyn[f]) for f in ("x", "y", "vx", "vy", "half")]
             nargs = (squares, occ.shape, 1.0, 0.0, 0.0, x, y, th, v_c, w_c, p["v_min"], p["v_max"], p["w_max"],
                      p["a_v"], p["a_w"], p["v_res"], p["w_res"], p["dt"], p["predict_time"], radius, cap, *cols5, 2)
@@ -246,7 +252,7 @@ def run(quick: bool, out: dict) -> list[Table]:
         "Moving obstacles: 0.8 m squares at 0.2–0.4 m/s, 1.5–8 m from the robot (all within reach), predictive "
         "(centre + velocity·t per pose, dyn_mode 2).",
         f"Per-call times: {runs} timed batches (each ≥ 30 ms of back-to-back calls) after a warm-up batch.",
-        f"Call floor (no rollout work, same 13 arguments): numba's dispatch {floor['dispatch_s'] * 1e6:.2f} µs; "
+        f"Call floor (no rollout work, same 15 arguments): numba's dispatch {floor['dispatch_s'] * 1e6:.2f} µs; "
         f"with the kernel's outputs allocated and returned {floor['dispatch_and_outputs_s'] * 1e6:.2f} µs.",
         "numpy reference checked against the kernel in every setting: all gaps and end poses agree to "
         f"{max(c['max_abs_diff'] for c in checks):.1e} m, first-contact indices identical.",

@@ -1,4 +1,4 @@
-"""Where the bundled data lives: ``configs/`` (default.toml, planners/, scenarios/, sweeps/) and
+"""Where the bundled data lives: ``configs/`` (default.toml, planners/, robots/, scenarios/, sweeps/) and
 ``maps/``, and lookup of a bundled file by name with "did you mean".
 
 Standard library only: ``eadfa --help`` lists the planner presets without importing pydantic.
@@ -37,6 +37,11 @@ def bundled_planners() -> dict[str, Path]:
     return bundled_configs("planners")
 
 
+def bundled_robots() -> dict[str, Path]:
+    """The robot models (``configs/robots/NAME.toml``), by name."""
+    return bundled_configs("robots")
+
+
 def did_you_mean(name: str, known, cutoff: float, n: int = 3) -> str:
     """``"; did you mean 'x'?"`` (or ``'x' or 'y'``) for the close names in ``known``, else ``""``."""
     close = difflib.get_close_matches(name, list(known), n=n, cutoff=cutoff)
@@ -49,6 +54,14 @@ def unknown_planner(name: str) -> str | None:
     if name in known:
         return None
     return f"unknown planner {name!r}{did_you_mean(name, known, 0.3, n=1)} (one of {', '.join(known)})"
+
+
+def unknown_robot(name: str) -> str | None:
+    """The one-line complaint about a robot model with no file, or None ("custom" or a bundled one)."""
+    known = bundled_robots()
+    if name == "custom" or name in known:
+        return None
+    return f"unknown robot model {name!r}{did_you_mean(name, known, 0.3, n=1)} (custom, or one of {', '.join(known)})"
 
 
 def resolve_ref(ref: str, known: dict[str, Path], what: str) -> Path:

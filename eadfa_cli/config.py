@@ -13,7 +13,15 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from .bundled import unknown_planner
+from .bundled import unknown_planner, unknown_robot
+
+
+def _known(name: str, complaint) -> str:
+    """``name`` if ``complaint(name)`` finds nothing wrong with it, else that complaint as the error."""
+    problem = complaint(name)
+    if problem:
+        raise ValueError(problem)
+    return name
 
 
 class _Model(BaseModel):
@@ -25,14 +33,25 @@ class MapConfig(_Model):
     format: Literal["auto", "text", "image", "ros", "movingai"] = "auto"
     resolution: float = Field(1.0, ge=1e-6, le=1e6, description="m per cell for text/image/movingai maps (ROS: from its YAML)")
     origin: tuple[float, float] = Field((0.0, 0.0), description="world position of the lower-left corner, m")
-    inflation_radius: float = Field(0.0, ge=0, description="block cells within this distance of obstacles, m")
+    inflation_radius: float = Field(0.0, ge=0, le=100.0,
+                                    description="m; A* pays a cost in cells whose centre is closer than this to an "
+                                                "obstacle (beyond the robot's inscribed radius; 0 = off); planning only")
+    cost_scaling_factor: float = Field(3.0, gt=0, le=100.0,
+                                       description="1/m; the cost decays as exp(-factor * (distance - inscribed radius))")
     unknown_as_blocked: bool = True
     image_threshold: float = Field(0.5, gt=0, lt=1)
     max_cells: int = Field(50_000_000, gt=0)
 
 
 class RobotConfig(_Model):
-    radius: float = Field(0.4, gt=0, description="m (the paper's robot is 0.8 m across)")
+    model: str = Field("custom", description="a bundled robot (configs/robots/NAME.toml, `eadfa robots`) whose "
+                                             "values are applied over this table, or custom")
+    radius: float = Field(0.4, gt=0, le=100.0, description="m, a disc robot (the paper's robot is 0.8 m across)")
+    footprint: list[tuple[float, float]] | None = Field(
+        None, description="polygon [[x, y], ...] in the robot frame (x forward, y left, m); replaces radius "
+                          "(empty or absent: a disc)")
+    cover_circles: int = Field(0, ge=0, le=8, description="circles the rollouts check a polygon footprint with "
+                                                          "(0: chosen from its shape)")
     safety_distance: float = Field(0.75, gt=0, description="d_safe, m")
     v_min: float = Field(0.0, ge=0, description="m/s")
     v_max: float = Field(0.8, gt=0, description="m/s")
@@ -46,12 +65,31 @@ class RobotConfig(_Model):
             raise ValueError(f"v_min {self.v_min} exceeds v_max {self.v_max}")
         return self
 
+    @field_validator("model")
+    @classmethod
+    def _model(cls, v):
+        return _known(v, unknown_robot)
+
+    @field_validator("footprint")
+    @classmethod
+    def _polygon(cls, v):
+        from .footprint import polygon_problem
+
+        if v:
+            problem = polygon_problem(v)
+            if problem:
+                raise ValueError(f"the footprint {problem}")
+        return v
+
 
 class LocalPlannerConfig(_Model):
     dt: float = Field(0.1, gt=0, le=1.0, description="control cycle, s")
     predict_time: float = Field(3.0, gt=0, le=30.0, description="rollout horizon, s")
     v_res: float = Field(0.01, gt=0, description="m/s")
     w_res_deg: float = Field(1.0, gt=0, description="deg/s")
+    v_samples: int = Field(21, ge=2, le=1001, description="at most this many speeds per window (coarser than v_res "
+                                                          "when the window is wide)")
+    w_samples: int = Field(41, ge=3, le=2001, description="at most this many turn rates per window")
     weights: dict[str, float] = Field(default_factory=lambda: {"heading": 0.05, "safety": 0.1, "velocity": 0.2})
     safety_form: Literal["endpoint", "guarded", "trajectory"] = "guarded"
     saturation: bool = True
@@ -147,6 +185,8 @@ class GlobalPlannerConfig(_Model):
     optimizers: list[str] = Field(default_factory=lambda: ["once", "twice", "thrice"])
     instances: dict[str, OptimizerInstance] = Field(default_factory=dict)
     threshold: Literal["astar", "d_safe"] = "astar"
+    cost_weight: float = Field(2.0, ge=0, le=1000.0,
+                               description="a move costs its length * (1 + cost_weight * the cell's inflation cost)")
 
 
 class PluginsConfig(_Model):
@@ -180,10 +220,7 @@ class Scenario(_Model):
     @field_validator("planner")
     @classmethod
     def _planner(cls, v):
-        msg = unknown_planner(v)
-        if msg:
-            raise ValueError(msg)
-        return v
+        return _known(v, unknown_planner)
 
     @field_validator("start", "goal")
     @classmethod

@@ -3,7 +3,8 @@ validation errors.
 
 Resolution order, later ones winning: the bundled ``configs/default.toml``, the planner preset
 (``configs/planners/NAME.toml``), the scenario file, the command line's ``--map/--start/--goal``,
-then each ``--set dotted.key=value`` in order. Every error names the file (or ``--set``) and the key.
+the robot model ``robot.model`` names (``configs/robots/NAME.toml``), then each
+``--set dotted.key=value`` in order. Every error names the file (or ``--set``) and the key.
 """
 
 from __future__ import annotations
@@ -17,7 +18,14 @@ from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
-from .bundled import bundled_dir, bundled_planners, bundled_scenarios, resolve_ref, unknown_planner
+from .bundled import (
+    bundled_dir,
+    bundled_planners,
+    bundled_robots,
+    bundled_scenarios,
+    resolve_ref,
+    unknown_planner,
+)
 from .config import Scenario
 from .errors import ConfigError, InputFileError
 
@@ -172,7 +180,8 @@ def planner_preset(name: str) -> dict[str, Any]:
 def load_scenario(ref: str | None = None, overrides: list[str] | tuple[str, ...] = (),
                   extra: dict[str, Any] | None = None) -> tuple[Scenario, dict[str, Any]]:
     """Resolve default.toml + planner preset + scenario (a path or a bundled name) + ``extra``
-    (a dict of keys, as the command line's ``--map/--start/--goal`` give) + ``--set`` items.
+    (a dict of keys, as the command line's ``--map/--start/--goal/--robot`` give) + the robot
+    model named by ``robot.model`` + ``--set`` items.
 
     Returns the validated Scenario and the merged raw dict (with ``_base_dir``/``_source`` set)."""
     sources: dict[str, str] = {}
@@ -198,6 +207,13 @@ def load_scenario(ref: str | None = None, overrides: list[str] | tuple[str, ...]
         data = deep_merge(data, scenario_data, sources, str(scenario_path))
     if extra:
         data = deep_merge(data, extra, sources, "command line")
+    # a robot model's values win over the scenario's [robot] table; --set still changes them
+    model = next((v for _, k, v in reversed(parsed) if k == ["robot", "model"]), None)
+    if model is None and isinstance(data.get("robot"), dict):
+        model = data["robot"].get("model")
+    robots = bundled_robots()
+    if isinstance(model, str) and model in robots:
+        data = deep_merge(data, read_config_file(robots[model]), sources, str(robots[model]))
     for item, keys, value in parsed:
         apply_override(data, keys, value)
         sources[".".join(keys)] = f"--set {item}"

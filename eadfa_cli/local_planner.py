@@ -80,12 +80,16 @@ def candidates_view(cands: np.ndarray) -> Candidates:
 class LocalPlanner:
     """The configured DWA: ``decide`` for the control loop, ``explain`` for ``render --step``."""
 
-    def __init__(self, cfg: LocalPlannerConfig, robot: RobotConfig, grid: Grid):
+    def __init__(self, cfg: LocalPlannerConfig, robot: RobotConfig, grid: Grid, field: np.ndarray | None = None):
+        from .footprint import footprint_of
         from .kernels.rollout import combine_footprints, dwa_rollouts
         from .kernels.scoring import assess, choose
+        from .maps import clearance_field
 
         self._rollout, self._combine, self._assess, self._choose = dwa_rollouts, combine_footprints, assess, choose
         self.cfg, self.robot, self.grid = cfg, robot, grid
+        self.footprint = footprint_of(robot)
+        self.field = clearance_field(grid) if field is None else field
         self.evaluators = {name: _plugin("evaluator", name, None, f"local_planner.weights.{name}")
                            for name, w in cfg.weights.items() if w > 0}
         self.weighting = _plugin("weighting", cfg.weighting, cfg.weighting_params, "local_planner.weighting")
@@ -102,14 +106,15 @@ class LocalPlanner:
         self.beta0 = float(cfg.weights["safety"]) if "safety" in cfg.weights else None
         self.rho_per_candidate = cfg.rho_mode == "per-candidate"
         self.d_sat = self._saturation_distance()
-        # Clearance (not gap) cap of the rollouts. Saturation acts on the score only (SPEC §4.3):
-        # the braking check needs gaps up to the braking distance at v_max, so the cap covers it.
-        cap = max(cfg.clearance_cap, robot.v_max ** 2 / (2.0 * robot.a_v) + 1e-6)
+        # The rollouts' gap cap. Saturation acts on the score only (SPEC §4.3): the braking check
+        # needs gaps up to the braking distance at v_max, so the cap covers it.
+        gap_cap = max(cfg.clearance_cap, robot.v_max ** 2 / (2.0 * robot.a_v) + 1e-6)
         self.w_max = math.radians(robot.w_max_deg)
         self.a_w = math.radians(robot.a_w_deg)
         self.window = one(WINDOW, v_min=robot.v_min, v_max=robot.v_max, w_max=self.w_max, a_v=robot.a_v,
-                          a_w=self.a_w, v_res=cfg.v_res, w_res=math.radians(cfg.w_res_deg), dt=cfg.dt,
-                          predict_time=cfg.predict_time, radius=robot.radius, cap=robot.radius + cap)
+                          a_w=self.a_w, v_res=cfg.v_res, w_res=math.radians(cfg.w_res_deg), v_samples=cfg.v_samples,
+                          w_samples=cfg.w_samples, dt=cfg.dt, predict_time=cfg.predict_time, gap_cap=gap_cap)
+        self.circles = np.ascontiguousarray(self.footprint.circles, dtype=np.float64)
         turn = cfg.turn_in_place_deg
         self.scoring = one(SCORING, safety_form=SAFETY_FORMS.index(cfg.safety_form), d_sat=self.d_sat,
                            a_v=robot.a_v, a_w=self.a_w, dt=cfg.dt, goal_speed_cap=cfg.goal_speed_cap,
@@ -122,7 +127,7 @@ class LocalPlanner:
         # as gone, though a scripted square may turn round or stop (docs/design/local-planner.md)
         self.both_footprints = self.dyn_mode == 2 and cfg.predictive_footprints == "both"
         self.map_args = (grid.occ, float(grid.res), float(grid.origin[0]), float(grid.origin[1]))
-        self._ctx_base = (cfg.safety_form, self.d_sat, robot.radius)
+        self._ctx_base = (cfg.safety_form, self.d_sat, self.footprint.inscribed)
 
     def _saturation_distance(self) -> float:
         """d_sat in gap units (SPEC §4.3). The paper measures d_safe and d_sat = k_sat * d_safe to
@@ -132,16 +137,18 @@ class LocalPlanner:
         cfg, robot = self.cfg, self.robot
         if not cfg.saturation:
             return math.inf
-        offset = robot.radius + 0.5 * self.grid.res if cfg.saturation_reference == "cell-centre" else 0.0
+        offset = self.footprint.inscribed + 0.5 * self.grid.res if cfg.saturation_reference == "cell-centre" else 0.0
         return max(0.0, cfg.k_sat * robot.safety_distance - offset)
 
     def rollouts(self, state, dyn, want_traj: bool = False):
         """``(cands, traj)`` of the window at ``state`` = (x, y, theta, v, w) among the squares
         ``dyn`` (``layouts.OBSTACLE_STATE``), seen as ``local_planner.dynamic_obstacles`` says."""
         x, y, th, v, w = state
-        cands, traj = self._rollout(*self.map_args, self.window, x, y, th, v, w, dyn, self.dyn_mode, want_traj)
+        occ, res, ox, oy = self.map_args
+        args = (occ, self.field, res, ox, oy, self.window, self.circles, x, y, th, v, w, dyn)
+        cands, traj = self._rollout(*args, self.dyn_mode, want_traj)
         if self.both_footprints and len(dyn):
-            present, _ = self._rollout(*self.map_args, self.window, x, y, th, v, w, dyn, 1, False)
+            present, _ = self._rollout(*args, 1, False)
             self._combine(cands, present)
         return cands, traj
 

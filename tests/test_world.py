@@ -11,7 +11,7 @@ import reference_world as ref
 
 from eadfa_cli.config import ObstacleConfig, SimConfig
 from eadfa_cli.kernels.layouts import OBSTACLE_STATE
-from eadfa_cli.kernels.world import move, point_gaps, wrap_angle
+from eadfa_cli.kernels.world import footprint_gaps, move, wrap_angle
 from eadfa_cli.obstacles import build_obstacles
 from eadfa_cli.sim.clocks import ProgressClocks
 from eadfa_cli.sim.contacts import ContactCounter
@@ -97,14 +97,16 @@ def test_unicycle_move_and_angle_wrap():
     assert move(0.0, 0.0, 3.1, 0.0, 1.0, 0.1)[2] == pytest.approx(3.2 - 2 * math.pi)
 
 
-def test_point_gaps_to_walls_border_and_squares():
+def test_disc_gaps_to_walls_border_and_squares():
     occ = np.zeros((10, 10), np.uint8)
     occ[5, 7] = 1  # square [7, 8] x [5, 6]
     sq = np.zeros(1, OBSTACLE_STATE)
     sq[0] = (2.0, 2.0, 0.0, 0.0, 0.4)
-    gs, gd = point_gaps(occ, 1.0, 0.0, 0.0, 0.4, 6.0, 5.5, sq)
+    disc = (0.4, np.zeros((0, 2)), 0.4)
+    buf = np.zeros((0, 2))
+    gs, gd = footprint_gaps(occ, 1.0, 0.0, 0.0, *disc, 6.0, 5.5, 0.0, sq, buf)
     assert gs == pytest.approx(1.0 - 0.4) and gd == pytest.approx(math.hypot(6.0 - 2.4, 5.5 - 2.4) - 0.4)
-    gs, gd = point_gaps(occ, 1.0, 0.0, 0.0, 0.4, 0.3, 8.0, np.zeros(0, OBSTACLE_STATE))
+    gs, gd = footprint_gaps(occ, 1.0, 0.0, 0.0, *disc, 0.3, 8.0, 1.0, np.zeros(0, OBSTACLE_STATE), buf)
     assert gs == pytest.approx(0.3 - 0.4) and gd == math.inf  # the border is a wall
 
 

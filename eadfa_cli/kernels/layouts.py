@@ -16,13 +16,13 @@ import numpy as np
 
 F8, I8, B1 = np.float64, np.int64, np.bool_
 
-#: The dynamic window, its sampling and the robot's size: what ``dwa_rollouts`` needs besides the
-#: map, the state and the moving obstacles. Units: m, s, rad (``w_max``, ``a_w``, ``w_res``).
+#: The dynamic window and its sampling: what ``dwa_rollouts`` needs besides the map, the state,
+#: the robot's cover circles and the moving obstacles. Units: m, s, rad (``w_max``, ``a_w``,
+#: ``w_res``); ``v_samples`` / ``w_samples`` bound the samples per axis (<= 0: no bound).
 WINDOW = np.dtype([
     ("v_min", F8), ("v_max", F8), ("w_max", F8), ("a_v", F8), ("a_w", F8),
-    ("v_res", F8), ("w_res", F8), ("dt", F8), ("predict_time", F8),
-    ("radius", F8),  # m, the robot's disc
-    ("cap", F8),  # m, clearances are exact below this and saturate at it
+    ("v_res", F8), ("w_res", F8), ("v_samples", I8), ("w_samples", I8), ("dt", F8), ("predict_time", F8),
+    ("gap_cap", F8),  # m, gaps are exact below this and saturate at it
 ])
 
 #: One candidate (v, w) of a control step and what its rollout met. Gaps are clearance minus the

@@ -10,7 +10,7 @@ import math
 import numpy as np
 
 from ._jit import njit
-from .geometry import point_box_dist, point_clearance
+from .geometry import border_dist, point_box_dist, point_clearance, segment_box_dist
 
 
 @njit
@@ -84,15 +84,109 @@ def obstacle_states(motions, legs, t, out):
 
 
 @njit
-def point_gaps(occ, res, ox, oy, radius, x, y, dyn):
-    """The robot's gaps at (x, y) (m, clearance minus radius, SPEC §1): to the static squares and
-    the border (exact up to radius + 1 m, then saturated), and to the nearest moving square
-    (inf when there is none)."""
-    gap_static = point_clearance(occ, res, ox, oy, x, y, radius + 1.0) - radius
+def place_polygon(vertices, x, y, theta, out):
+    """``out`` = the footprint's vertices (robot frame) at the pose (x, y, theta), in the world."""
+    c = math.cos(theta)
+    s = math.sin(theta)
+    for k in range(vertices.shape[0]):
+        out[k, 0] = x + vertices[k, 0] * c - vertices[k, 1] * s
+        out[k, 1] = y + vertices[k, 0] * s + vertices[k, 1] * c
+
+
+@njit
+def _inside_polygon(poly, px, py):
+    """Even-odd rule: is (px, py) inside the polygon ``poly`` (n, 2)?"""
+    inside = False
+    n = poly.shape[0]
+    for k in range(n):
+        x0 = poly[k, 0]
+        y0 = poly[k, 1]
+        x1 = poly[(k + 1) % n, 0]
+        y1 = poly[(k + 1) % n, 1]
+        if (y0 > py) != (y1 > py) and px < x0 + (py - y0) * (x1 - x0) / (y1 - y0):
+            inside = not inside
+    return inside
+
+
+@njit
+def polygon_box_dist(poly, x0, y0, x1, y1):
+    """Distance between a simple polygon (n, 2) and a box; 0 when they overlap (an edge meets
+    the box, or the box lies inside the polygon)."""
+    n = poly.shape[0]
+    d = math.inf
+    for k in range(n):
+        e = segment_box_dist(poly[k, 0], poly[k, 1], poly[(k + 1) % n, 0], poly[(k + 1) % n, 1], x0, y0, x1, y1)
+        if e < d:
+            d = e
+    if d > 0.0 and _inside_polygon(poly, 0.5 * (x0 + x1), 0.5 * (y0 + y1)):
+        return 0.0
+    return d
+
+
+@njit
+def _polygon_static_gap(occ, res, ox, oy, poly, x, y, inscribed, circumscribed, cap):
+    """``min(cap, distance from the placed polygon to the nearest blocked square or the border)``.
+
+    The polygon lies within ``circumscribed`` of its origin (x, y) and holds the disc of
+    ``inscribed`` about it, so with the origin's clearance d its gap lies in
+    [d - circumscribed, d - inscribed]: only squares within ``circumscribed + min(cap, d -
+    inscribed)`` of the origin can be the nearest one."""
+    rows, cols = occ.shape
+    wx = cols * res
+    wy = rows * res
+    best = cap
+    for k in range(poly.shape[0]):  # the border: the rectangle's nearest side to a vertex
+        best = min(best, border_dist(poly[k, 0], poly[k, 1], ox, oy, wx, wy))
+    if best <= 0.0:
+        return 0.0
+    d = point_clearance(occ, res, ox, oy, x, y, circumscribed + cap)
+    if d - circumscribed >= best:
+        return best
+    reach = circumscribed + min(best, d - inscribed)
+    c0 = max(0, int(math.floor((x - reach - ox) / res)))
+    c1 = min(cols - 1, int(math.floor((x + reach - ox) / res)))
+    r0 = max(0, int(math.floor((y - reach - oy) / res)))
+    r1 = min(rows - 1, int(math.floor((y + reach - oy) / res)))
+    for r in range(r0, r1 + 1):
+        for c in range(c0, c1 + 1):
+            if occ[r, c] == 0:
+                continue
+            bx0 = ox + c * res
+            by0 = oy + r * res
+            if point_box_dist(x, y, bx0, by0, bx0 + res, by0 + res) > reach:
+                continue
+            g = polygon_box_dist(poly, bx0, by0, bx0 + res, by0 + res)
+            if g < best:
+                best = g
+                if best <= 0.0:
+                    return 0.0
+    return best
+
+
+@njit
+def footprint_gaps(occ, res, ox, oy, radius, vertices, inscribed, x, y, theta, dyn, poly):
+    """The robot's gaps at the pose (x, y, theta) (m, SPEC §1): to the static squares and the
+    border (exact up to 1 m, then saturated), and to the nearest moving square (inf when there is
+    none). A disc (``vertices`` empty): clearance minus ``radius``, negative when it overlaps. A
+    polygon: the distance from the footprint itself, 0 when it overlaps; ``poly`` is a buffer of
+    the vertices' shape."""
+    if vertices.shape[0] == 0:
+        gap_static = point_clearance(occ, res, ox, oy, x, y, radius + 1.0) - radius
+        gap_dynamic = math.inf
+        for k in range(dyn.shape[0]):
+            o = dyn[k]
+            g = point_box_dist(x, y, o.x - o.half, o.y - o.half, o.x + o.half, o.y + o.half) - radius
+            if g < gap_dynamic:
+                gap_dynamic = g
+        return gap_static, gap_dynamic
+    place_polygon(vertices, x, y, theta, poly)
+    gap_static = _polygon_static_gap(occ, res, ox, oy, poly, x, y, inscribed, radius, 1.0)
     gap_dynamic = math.inf
     for k in range(dyn.shape[0]):
         o = dyn[k]
-        g = point_box_dist(x, y, o.x - o.half, o.y - o.half, o.x + o.half, o.y + o.half) - radius
+        if point_box_dist(x, y, o.x - o.half, o.y - o.half, o.x + o.half, o.y + o.half) - radius >= gap_dynamic:
+            continue
+        g = polygon_box_dist(poly, o.x - o.half, o.y - o.half, o.x + o.half, o.y + o.half)
         if g < gap_dynamic:
             gap_dynamic = g
     return gap_static, gap_dynamic
@@ -109,15 +203,17 @@ def obstacle_near(dyn, x, y, radius):
 
 
 @njit
-def advance(occ, res, ox, oy, radius, x, y, theta, v, w, dt, motions, legs, t_next, dyn, near_radius):
+def advance(occ, res, ox, oy, radius, vertices, inscribed, x, y, theta, v, w, dt, motions, legs, t_next, dyn,
+            near_radius, poly):
     """The world one control cycle on: the robot moves with (v, w), the obstacles go to
-    ``t_next`` (into ``dyn``), and the robot's gaps are measured there.
+    ``t_next`` (into ``dyn``), and the robot's gaps are measured there (``footprint_gaps``:
+    ``radius`` the disc's, or the polygon's circumscribed radius).
 
     Returns (x, y, theta, gap_static, gap_dynamic, near): ``near`` = ``obstacle_near`` within
     ``near_radius`` (what pauses the progress clocks)."""
     x, y, theta = move(x, y, theta, v, w, dt)
     obstacle_states(motions, legs, t_next, dyn)
-    gap_static, gap_dynamic = point_gaps(occ, res, ox, oy, radius, x, y, dyn)
+    gap_static, gap_dynamic = footprint_gaps(occ, res, ox, oy, radius, vertices, inscribed, x, y, theta, dyn, poly)
     return x, y, theta, gap_static, gap_dynamic, obstacle_near(dyn, x, y, near_radius)
 
 

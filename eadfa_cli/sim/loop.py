@@ -13,6 +13,7 @@ from ..config import Scenario
 from ..errors import EadfaError
 from ..global_planner import plan, warm_kernels
 from ..local_planner import LocalPlanner
+from ..maps import clearance_field
 from ..metrics import RunMetrics, run_metrics
 from ..obstacles import build_obstacles
 from ..types import Grid
@@ -52,11 +53,13 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
     lp_cfg, sim, robot = scn.local_planner, scn.sim, scn.robot
     warm_kernels()
     t_wall0 = time.perf_counter()
+    if field_ is None:
+        field_ = clearance_field(grid)
     result = plan(grid, scn.start, scn.goal, scn.global_planner, robot, field=field_)
     target = (float(scn.goal[0]), float(scn.goal[1]))
     x, y = float(scn.start[0]), float(scn.start[1])
     obstacles = build_obstacles(scn.obstacles, seed, sim.jitter, sim.jitter_pos, sim.jitter_speed)
-    planner = LocalPlanner(lp_cfg, robot, grid)
+    planner = LocalPlanner(lp_cfg, robot, grid, field_)
 
     def replanner(px, py, dyn):
         """A global plan from the robot (ea-dfa+): round the moving squares where they stand now

@@ -28,7 +28,10 @@ class Stepper:
         self._advance = advance
         self.planner, self.obstacles = planner, obstacles
         self.dt = planner.cfg.dt
-        self.radius = planner.robot.radius
+        fp = planner.footprint
+        # the true footprint for the gaps: a disc's radius, or the polygon with its radii
+        self.shape_args = (fp.circumscribed, np.ascontiguousarray(fp.vertices, dtype=np.float64), fp.inscribed)
+        self.poly_buf = np.empty_like(self.shape_args[1])
         self.map_args = planner.map_args
         self.x, self.y, self.theta, self.v, self.w = x, y, theta, 0.0, 0.0
         self.rho_point = (x, y)  # the end of the trajectory chosen last (the robot itself at first)
@@ -54,8 +57,8 @@ class Stepper:
         dec = self.planner.decide((x, y, th, self.v, self.w), goal, target, self.dyn, self.rho_point)
         t_next = (i + 1) * self.dt
         nx, ny, nth, gap_static, gap_dynamic, self.near = self._advance(
-            *self.map_args, self.radius, x, y, th, dec.v, dec.w, self.dt, self.obstacles.motions,
-            self.obstacles.legs, t_next, self.dyn, self.near_radius)
+            *self.map_args, *self.shape_args, x, y, th, dec.v, dec.w, self.dt, self.obstacles.motions,
+            self.obstacles.legs, t_next, self.dyn, self.near_radius, self.poly_buf)
         elapsed = time.perf_counter() - t0
         self.busy_s += elapsed
         terms = dec.terms

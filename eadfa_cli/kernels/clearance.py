@@ -1,0 +1,238 @@
+"""Clearance helpers of the rollout kernel (SPEC §1): distances from points to blocked cell
+squares, the map border and moving squares, and the exact pruning that keeps the per-pose work
+small. Conventions as in ``geometry.py``: ``occ`` uint8 (rows, cols), row 0 at the bottom,
+1 = blocked, origin (ox, oy), outside the map counts as blocked.
+"""
+
+import math
+
+import numpy as np
+
+from ._jit import njit
+from .geometry import point_box_dist
+
+
+@njit
+def field_clearance(field, res, ox, oy, px, py, cap):
+    """``min(cap, a lower bound of the distance from (px, py) to the nearest blocked square or
+    the border)`` from the clearance field (``maps.clearance_field``, exact at cell centres).
+
+    The distance is 1-Lipschitz, so ``field[c] - |p - centre(c)|`` bounds it from below for
+    every cell c; the bound takes the best of the four cell centres around p, floored at 0 (0 off
+    the map). It is exact at a cell centre and at most ``sqrt(2) * res`` below the exact value
+    anywhere (on dense 0.05 m clutter: 4 mm on average, 1.5 cm at the 95th percentile). O(1): the
+    cost does not depend on the map's resolution."""
+    rows, cols = field.shape
+    if not (ox <= px < ox + cols * res and oy <= py < oy + rows * res):
+        return 0.0
+    c0 = int(math.floor((px - ox) / res - 0.5))
+    r0 = int(math.floor((py - oy) / res - 0.5))
+    best = 0.0
+    for r in range(max(r0, 0), min(r0 + 2, rows)):
+        for c in range(max(c0, 0), min(c0 + 2, cols)):
+            d = field[r, c] - math.hypot(px - (ox + (c + 0.5) * res), py - (oy + (r + 0.5) * res))
+            if d > best:
+                best = d
+    return min(cap, best)
+
+
+@njit
+def nearby_blocked_squares(occ, res, ox, oy, px, py, reach, max_count):
+    """Blocked cell squares within ``reach`` of (px, py) as rows (x0, y0, x1, y1).
+
+    Returns (squares, count); ``count = -1`` (and no rows) when there are more than ``max_count``.
+    """
+    rows, cols = occ.shape
+    c0 = max(0, int(math.floor((px - reach - ox) / res)))
+    c1 = min(cols - 1, int(math.floor((px + reach - ox) / res)))
+    r0 = max(0, int(math.floor((py - reach - oy) / res)))
+    r1 = min(rows - 1, int(math.floor((py + reach - oy) / res)))
+    out = np.empty((max_count, 4))
+    m = 0
+    for r in range(r0, r1 + 1):
+        for c in range(c0, c1 + 1):
+            if occ[r, c] != 0:
+                x0 = ox + c * res
+                y0 = oy + r * res
+                x1 = ox + (c + 1) * res
+                y1 = oy + (r + 1) * res
+                if point_box_dist(px, py, x0, y0, x1, y1) <= reach:
+                    if m == max_count:
+                        return out[:0], -1
+                    out[m, 0] = x0
+                    out[m, 1] = y0
+                    out[m, 2] = x1
+                    out[m, 3] = y1
+                    m += 1
+    return out[:m], m
+
+
+@njit
+def local_squares(occ, res, ox, oy, x, y, v_abs, n, dt, cap):
+    """The static squares a rollout from (x, y) at speeds up to ``v_abs`` can meet below ``cap``.
+
+    Every pose lies within ``v_abs*dt*n`` of (x, y), so only squares within
+    ``reach = v_abs*dt*n + cap`` of it matter. Returns (squares, count, reach); when the count
+    would exceed what a capped cell scan costs, count = -1 and the caller scans instead (both
+    give the same exact value; this is only a speed choice).
+    """
+    reach = v_abs * dt * n * (1.0 + 1e-9) + cap + 1e-9
+    span = 2.0 * cap / res + 2.0
+    max_list = 16 + int(0.5 * span * span)
+    near, m = nearby_blocked_squares(occ, res, ox, oy, x, y, reach, max_list)
+    return near, m, reach
+
+
+@njit
+def squares_clearance(sq, px, py, best):
+    """``min(best, distance to the nearest square of sq)`` on squared distances."""
+    best2 = best * best
+    found = False
+    for k in range(sq.shape[0]):
+        dx = max(sq[k, 0] - px, 0.0, px - sq[k, 2])
+        dy = max(sq[k, 1] - py, 0.0, py - sq[k, 3])
+        d2 = dx * dx + dy * dy
+        if d2 < best2:
+            best2 = d2
+            found = True
+    return math.sqrt(best2) if found else best
+
+
+@njit
+def nearby_dynamic(px, py, reach, horizon, dyn, dyn_mode):
+    """The moving squares of ``dyn`` (``layouts.OBSTACLE_STATE``) that can come within ``reach``
+    of (px, py) over ``horizon`` seconds (mode 2; mode 1: as they stand), compacted into a (k, 5)
+    array x, y, vx, vy, half."""
+    k_all = dyn.shape[0]
+    out = np.empty((k_all, 5))
+    m = 0
+    for k in range(k_all):
+        o = dyn[k]
+        h = o.half
+        travel = math.hypot(o.vx, o.vy) * horizon if dyn_mode == 2 else 0.0
+        d = point_box_dist(px, py, o.x - h, o.y - h, o.x + h, o.y + h)
+        if d <= reach + travel * (1.0 + 1e-9) + 1e-9:
+            out[m, 0] = o.x
+            out[m, 1] = o.y
+            out[m, 2] = o.vx
+            out[m, 3] = o.vy
+            out[m, 4] = h
+            m += 1
+    return out[:m]
+
+
+@njit
+def dynamic_clearance(px, py, t, dyn, cap):
+    """``min(cap, distance to the nearest square of dyn)`` (rows x, y, vx, vy, half side), each
+    centre moved by velocity * t."""
+    best2 = cap * cap
+    found = False
+    for k in range(dyn.shape[0]):
+        cx = dyn[k, 0] + dyn[k, 2] * t
+        cy = dyn[k, 1] + dyn[k, 3] * t
+        h = dyn[k, 4]
+        dx = max(cx - h - px, 0.0, px - (cx + h))
+        dy = max(cy - h - py, 0.0, py - (cy + h))
+        d2 = dx * dx + dy * dy
+        if d2 < best2:
+            best2 = d2
+            found = True
+    return math.sqrt(best2) if found else cap
+
+
+@njit
+def _rounding_slack(j, x, step_abs):
+    """A bound on the rounding error of a coordinate after the j updates ``x += step*c``
+    (|c| <= 1, |step| <= step_abs): each update adds at most 2^-53 * (|x_k| + |step|), and
+    |x_k| <= |x| + j*step_abs + 1; 1e-15 is nine times 2^-53."""
+    return 1e-15 * j * (abs(x) + (j + 2) * step_abs + 1.0)
+
+
+@njit
+def _pose_box(px, py, nw, i_lo, i_hi, slack_x, slack_y):
+    """A box (xlo, xhi, ylo, yhi) holding pose j of every candidate, from 2*nw of them.
+
+    Candidates with the same w share their headings, so the exact position of candidate (v, w) is
+    linear in its step v*dt, and the computed one is within the rounding slack of it: the rows of
+    the smallest (start index ``i_lo``) and largest (``i_hi``) step, widened by twice the slack
+    (passed in), hold every row.
+    """
+    xlo = px[i_lo]
+    xhi = xlo
+    ylo = py[i_lo]
+    yhi = ylo
+    for iw in range(nw):
+        for i in (i_lo + iw, i_hi + iw):
+            xlo = min(xlo, px[i])
+            xhi = max(xhi, px[i])
+            ylo = min(ylo, py[i])
+            yhi = max(yhi, py[i])
+    return xlo - slack_x, xhi + slack_x, ylo - slack_y, yhi + slack_y
+
+
+@njit
+def _prune(sq, m, xlo, xhi, ylo, yhi, cap, out):
+    """The boxes among sq[:m] (rows x0, y0, x1, y1) that can be the nearest one, at a distance
+    below ``cap``, to some point of the box [xlo, xhi] x [ylo, yhi]: their indices in
+    ``out[:count]``; returns count.
+
+    Every point of the box lies within ``r`` (half its diagonal) of its centre c, so its nearest
+    square is closer than ``u = min(cap, dist(c, the square nearest to c) + r)``; a square farther
+    than ``u`` from the whole box is never the minimum (nor below ``cap``). The margin ``tol``, far
+    above any rounding error (a computed squared distance is within 4 * 2^-53 of the exact one,
+    relatively), keeps every square whose computed distance could tie or win, so the minimum over
+    the kept squares is bit-identical to the minimum over all of them.
+    """
+    cx = 0.5 * (xlo + xhi)
+    cy = 0.5 * (ylo + yhi)
+    r = 0.5 * math.hypot(xhi - xlo, yhi - ylo)
+    best2 = math.inf
+    for k in range(m):
+        dx = max(sq[k, 0] - cx, 0.0, cx - sq[k, 2])
+        dy = max(sq[k, 1] - cy, 0.0, cy - sq[k, 3])
+        d2 = dx * dx + dy * dy
+        if d2 < best2:
+            best2 = d2
+    tol = 1e-6 + 1e-9 * (abs(cx) + abs(cy) + r)
+    u = min(cap, math.sqrt(best2) + r) + tol
+    u2 = u * u
+    count = 0
+    for k in range(m):
+        dx = max(sq[k, 0] - xhi, 0.0, xlo - sq[k, 2])
+        dy = max(sq[k, 1] - yhi, 0.0, ylo - sq[k, 3])
+        if dx * dx + dy * dy <= u2:
+            out[count] = k
+            count += 1
+    return count
+
+
+@njit
+def _min_box_d2(px, py, x0, y0, x1, y1, b2):
+    """``b2[i] = min(b2[i], squared distance from (px[i], py[i]) to the box)`` for every i.
+
+    Element-wise (no reduction across i), so the loop vectorises without reordering any float
+    operation; the squared distance is computed as in ``squares_clearance``, and a minimum does
+    not depend on the order it is taken in.
+    """
+    for i in range(px.shape[0]):
+        dx = max(x0 - px[i], 0.0, px[i] - x1)
+        dy = max(y0 - py[i], 0.0, py[i] - y1)
+        d2 = dx * dx + dy * dy
+        b2[i] = d2 if d2 < b2[i] else b2[i]
+
+
+@njit
+def sqrt_le_bound(r):
+    """The largest float z >= 0 with ``sqrt(z) <= r``, so that ``sqrt(z) <= r`` exactly when
+    ``z <= sqrt_le_bound(r)`` for every float z >= 0 (sqrt is correctly rounded, hence monotone).
+    -1 when no z qualifies (r < 0); NaN for NaN (no comparison is true)."""
+    if not r >= 0.0:
+        return -1.0 if r < 0.0 else r
+    if r == math.inf:
+        return r
+    z = r * r
+    while z > 0.0 and math.sqrt(z) > r:
+        z = np.nextafter(z, 0.0)
+    while math.sqrt(np.nextafter(z, math.inf)) <= r:
+        z = np.nextafter(z, math.inf)
+    return z
