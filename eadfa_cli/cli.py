@@ -9,6 +9,7 @@ from __future__ import annotations
 import importlib
 import os
 import sys
+import warnings
 
 import typer
 
@@ -17,6 +18,7 @@ from .commands import plan as plan_cmd
 from .commands import plugins as plugins_cmd
 from .commands import render as render_cmd
 from .commands import report as report_cmd
+from .commands import robots as robots_cmd
 from .commands import simulate as simulate_cmd
 from .commands import sweep as sweep_cmd
 from .errors import EXIT_INPUT, EXIT_INTERNAL, EadfaError
@@ -52,6 +54,7 @@ app.command("render", help=render_cmd.__doc__)(render_cmd.render)
 app.command("sweep", help=sweep_cmd.__doc__)(sweep_cmd.sweep)
 app.command("report", help=report_cmd.__doc__)(report_cmd.report)
 app.command("plugins", help=plugins_cmd.__doc__)(plugins_cmd.plugins)
+app.command("robots", help=robots_cmd.__doc__)(robots_cmd.robots)
 
 
 def error_line(msg: str) -> None:
@@ -83,8 +86,22 @@ def _interrupted(exc: BaseException) -> bool:
     return False
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Warnings about the user's input as one line each; others as Python prints them."""
+    from .errors import EadfaWarning
+
+    if issubclass(category, EadfaWarning):
+        print(f"eadfa: warning: {message}", file=sys.stderr)
+    else:
+        _python_showwarning(message, category, filename, lineno, file, line)
+
+
+_python_showwarning = warnings.showwarning
+
+
 def main(argv: list[str] | None = None) -> None:
     """Console entry point: runs the app, turns every known error into one line + exit code."""
+    warnings.showwarning = _show_warning
     no_args, usage, abort, click_exc, exit_exc = _click_exceptions()
     try:
         rv = app(args=argv, prog_name="eadfa", standalone_mode=False)

@@ -31,7 +31,9 @@ class _Model(BaseModel):
 class MapConfig(_Model):
     file: str | None = Field(None, description="map file; relative paths: the scenario's folder, then bundled maps/")
     format: Literal["auto", "text", "image", "ros", "movingai"] = "auto"
-    resolution: float = Field(1.0, ge=1e-6, le=1e6, description="m per cell for text/image/movingai maps (ROS: from its YAML)")
+    resolution: float | None = Field(None, ge=1e-6, le=1e6,
+                                     description="m per cell for text/image/movingai maps; unset: an image's sidecar "
+                                                 "YAML (NAME.yaml beside NAME.png), else 1 (ROS: from its YAML)")
     origin: tuple[float, float] = Field((0.0, 0.0), description="world position of the lower-left corner, m")
     inflation_radius: float = Field(0.0, ge=0, le=100.0,
                                     description="m; A* pays a cost in cells whose centre is closer than this to an "

@@ -15,6 +15,11 @@ EXIT_INPUT = 2
 EXIT_FAILED = 3
 
 
+class EadfaWarning(UserWarning):
+    """Something the user should know about their input that does not stop the command (the CLI
+    prints it as one ``eadfa: warning:`` line on stderr)."""
+
+
 class EadfaError(Exception):
     """Base of every error the CLI reports as one line (never a traceback)."""
 

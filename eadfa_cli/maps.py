@@ -10,6 +10,7 @@ Formats (SPEC §1 frames: the files list the top row first; the loaders flip so 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from pathlib import Path
@@ -164,10 +165,45 @@ def _to_255(path: Path, img: np.ndarray) -> np.ndarray:
     raise MapError(f"unsupported pixel type {img.dtype}", source=str(path))
 
 
-def load_image(path: Path, res: float = 1.0, origin=(0.0, 0.0), threshold: float = 0.5,
-               max_cells: int = MAX_CELLS_DEFAULT) -> Grid:
+def sidecar_yaml(path: Path) -> Path | None:
+    """The ROS map YAML beside an image (``plan.yaml`` for ``plan.png``) whose ``image`` is that
+    image, or None."""
+    for ext in (".yaml", ".yml"):
+        side = path.with_suffix(ext)
+        if side.is_file():
+            import yaml
+
+            try:
+                doc = yaml.safe_load(decode_text(side, read_bytes(side)))
+            except (yaml.YAMLError, MapError):
+                return None
+            if isinstance(doc, dict) and isinstance(doc.get("image"), str) and \
+                    (side.parent / doc["image"]).resolve() == path.resolve():
+                return side
+    return None
+
+
+def load_image(path: Path, res: float | None = None, origin=(0.0, 0.0), threshold: float = 0.5,
+               max_cells: int = MAX_CELLS_DEFAULT, unknown_blocked: bool = True) -> Grid:
+    """An image map: dark pixels (grey below ``threshold``) are blocked. Its resolution is ``res``;
+    unset, the one a sidecar YAML gives (the image is then read as that ROS map), else 1 m per
+    pixel, with a warning when the image is larger than 100 pixels."""
+    if res is None:
+        side = sidecar_yaml(path)
+        if side is not None:
+            return load_ros(side, unknown_blocked, max_cells)
     img = _read_image(path)
     check_size(path, *img.shape, max_cells)
+    if res is None:
+        res = 1.0
+        if max(img.shape) > 100:
+            import warnings
+
+            from .errors import EadfaWarning
+
+            warnings.warn(EadfaWarning(f"{path}: {img.shape[1]}x{img.shape[0]} px read at 1 m per pixel (set "
+                                       "map.resolution, or put a ROS map YAML with the same name beside it)"),
+                          stacklevel=2)
     return grid_from_rows(path, (img < threshold * 255.0).astype(np.uint8), res, origin, "image")
 
 
@@ -235,22 +271,23 @@ def load_ros(path: Path, unknown_blocked: bool = True, max_cells: int = MAX_CELL
         free = p < free_t
         unknown = ~(occupied | free)
     grid = np.where(occupied, 1, np.where(unknown, unknown_val, 0)).astype(np.uint8)
-    return grid_from_rows(path, grid, res, (origin[0], origin[1]), "ros", image=str(img_path), mode=mode,
-                   unknown_cells=int(unknown.sum()))
+    out = grid_from_rows(path, grid, res, (origin[0], origin[1]), "ros", image=str(img_path), mode=mode,
+                         unknown_cells=int(unknown.sum()))
+    return dataclasses.replace(out, unknown=np.ascontiguousarray(unknown[::-1])) if unknown.any() else out
 
 
-def load_map(path: str | os.PathLike, fmt: str = "auto", *, res: float = 1.0, origin=(0.0, 0.0),
+def load_map(path: str | os.PathLike, fmt: str = "auto", *, res: float | None = None, origin=(0.0, 0.0),
              unknown_blocked: bool = True, image_threshold: float = 0.5,
              max_cells: int = MAX_CELLS_DEFAULT) -> Grid:
     path = Path(path)
     if fmt == "auto":
         fmt = detect_format(path)
     if fmt == "text":
-        return load_text(path, res, origin, max_cells)
+        return load_text(path, 1.0 if res is None else res, origin, max_cells)
     if fmt == "movingai":
-        return load_movingai(path, res, origin, max_cells)
+        return load_movingai(path, 1.0 if res is None else res, origin, max_cells)
     if fmt == "image":
-        return load_image(path, res, origin, image_threshold, max_cells)
+        return load_image(path, res, origin, image_threshold, max_cells, unknown_blocked)
     if fmt == "ros":
         return load_ros(path, unknown_blocked, max_cells)
     raise MapError(f"unknown map format {fmt!r} (one of {', '.join(FORMATS)})", source=str(path))

@@ -21,6 +21,9 @@ class Grid:
     origin: tuple[float, float] = (0.0, 0.0)
     source: str = "<memory>"
     meta: dict[str, Any] = field(default_factory=dict)
+    #: cells the map marks unknown (a ROS map's cells between its thresholds), for drawing; they
+    #: are blocked in ``occ`` when ``map.unknown_as_blocked``
+    unknown: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     @property
     def shape(self) -> tuple[int, int]:

@@ -41,6 +41,8 @@ def plan(
         help="Bundled scenario name (see `eadfa plan --list`), scenario file (.toml/.yaml/.json), "
              "or with --scen a Moving AI .map.", show_default=False)] = None,
     map_file: Annotated[str | None, typer.Option("--map", help="Map file (text grid, image, ROS .yaml, Moving AI .map).")] = None,
+    robot: Annotated[str | None, typer.Option(help="A bundled robot model (see `eadfa robots`), applied over the "
+                                                   "scenario's robot.")] = None,
     start: Annotated[str | None, typer.Option(help="Start X,Y in metres (world frame).")] = None,
     goal: Annotated[str | None, typer.Option(help="Target X,Y in metres (world frame).")] = None,
     optimizers: Annotated[str | None, typer.Option(help="Comma-separated chain of optimiser instances or plugins, "
@@ -74,8 +76,10 @@ def plan(
         return run_scen(Path(map_file or scenario), Path(scen), limit, as_json, set_ or [])
     if limit is not None:
         raise ConfigError("--limit only applies with --scen", source="--limit")
+    from .robots import robot_override
+
     return _run_plan(scenario, map_file, _point(start, "start"), _point(goal, "goal"), optimizers,
-                     set_ or [], as_json, plot)
+                     robot_override(robot) + list(set_ or []), as_json, plot)
 
 
 def _run_plan(scenario, map_file, start, goal, optimizers, overrides, as_json, plot) -> int:

@@ -28,6 +28,8 @@ def simulate(
     planner: Annotated[str | None, typer.Option(help=f"{' | '.join(bundled_planners())}: a preset of configs/planners/ "
                                                      "(default: the scenario's, else ea-dfa).")] = None,
     map_file: Annotated[str | None, typer.Option("--map", help="Run on this map (default robot and planner).")] = None,
+    robot: Annotated[str | None, typer.Option(help="A bundled robot model (see `eadfa robots`), applied over the "
+                                                   "scenario's robot.")] = None,
     start: Annotated[str | None, typer.Option(help="Start X,Y in metres.")] = None,
     goal: Annotated[str | None, typer.Option(help="Target X,Y in metres.")] = None,
     seed: Annotated[int | None, typer.Option(min=0, help="Seed (recorded; drives obstacle jitter with --set sim.jitter=true).")] = None,
@@ -52,7 +54,9 @@ def simulate(
     for opt, val in (("--out", out), ("--gif", gif), ("--plot", plot)):
         if val is not None:
             check_output_path(val, opt)
-    overrides = list(set_ or [])
+    from .robots import robot_override
+
+    overrides = robot_override(robot) + list(set_ or [])
     if planner is not None:
         problem = unknown_planner(planner)
         if problem:

@@ -23,6 +23,7 @@ FORMATS = ("table", "csv", "json", "markdown", "latex")
 def sweep(
     sweep_ref: Annotated[str, typer.Argument(metavar="SWEEP", help="Bundled sweep name or sweep file (.toml).")],
     runs: Annotated[int | None, typer.Option(min=1, help="Runs per cell (overrides the file's).")] = None,
+    robot: Annotated[str | None, typer.Option(help="A bundled robot model (see `eadfa robots`) for every run.")] = None,
     jobs: Annotated[int | None, typer.Option(min=1, help="Local worker processes (default: all cores).")] = None,
     out: Annotated[str | None, typer.Option(help="Output folder (default: out/sweeps/NAME).")] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Continue OUT/runs.jsonl: run only what is missing.")] = False,
@@ -39,9 +40,14 @@ def sweep(
 
     if fmt not in FORMATS:
         raise ConfigError(f"unknown format {fmt!r} (one of {', '.join(FORMATS)})", source="--format")
+    from .robots import robot_override
+
     sw = load_sweep(sweep_ref)
     if runs is not None:
         sw = sw.model_copy(update={"runs": runs})
+    if robot is not None:
+        robot_override(robot)  # a known name, or a one-line error
+        sw = sw.model_copy(update={"base": {**sw.base, "robot.model": robot}})
     out_dir = Path(out or Path("out") / "sweeps" / sw.name)
     if out_dir.exists() and not out_dir.is_dir():
         raise ConfigError("--out must be a folder", source=str(out_dir))
