@@ -79,7 +79,8 @@ def test_out_record_renders_and_explains_the_recorded_choice(cli, tmp_path):
         assert chosen["G"] == pytest.approx(best)
     png = tmp_path / "run.png"
     code, _, err = cli("render", str(rec), "--plot", str(png))
-    assert code == 0, err and png.read_bytes()[:4] == b"\x89PNG"
+    assert code == 0, err
+    assert png.read_bytes()[:4] == b"\x89PNG"
 
 
 def test_gif_of_a_whole_30x30_s2_run_has_the_expected_frame_count(cli, tmp_path):
