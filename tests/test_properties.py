@@ -16,6 +16,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from eadfa_cli.config import RobotConfig, load_scenario
+from eadfa_cli.errors import NoPathFound
 from eadfa_cli.global_planner import astar_points, build_chain, path_stats
 from eadfa_cli.kernels.astar import astar_grid
 from eadfa_cli.maps import clearance_field, load_map
@@ -72,8 +73,9 @@ def test_optimisers_keep_spec_invariants(case, chain):
     grid = Grid(occ=occ, res=1.0)
     try:
         pts, _, _ = astar_points(grid, grid.cell_centre(s[1], s[0]), grid.cell_centre(g[1], g[0]))
-    except Exception:
-        return  # unreachable: nothing to optimise
+    except NoPathFound:  # nothing to optimise, if the goal truly is unreachable
+        assert math.isinf(ref.dijkstra_cost(occ.tolist(), s, g))
+        return
     field = clearance_field(grid)
     d_th = min(0.75, path_stats(pts, grid, field, 0.0).min_clearance)
     ctx = OptimiseContext(grid=grid, field=field, d_th=d_th)
@@ -150,9 +152,11 @@ def test_simulation_is_deterministic_for_a_seed(case, seed, name):
     scn = Scenario.model_validate(data)
     try:
         a = simulate(scn, grid, seed=seed)
-    except Exception as exc:  # unreachable goals are a typed error, the same every time
-        with pytest.raises(type(exc)):
+    except NoPathFound as exc:  # only an unreachable goal stops a run before it starts, alike every time
+        assert math.isinf(ref.dijkstra_cost(occ.tolist(), s, g))
+        with pytest.raises(NoPathFound) as again:
             simulate(scn, grid, seed=seed)
+        assert str(again.value) == str(exc)
         return
     b = simulate(scn, grid, seed=seed)
     for key in ("x", "y", "v", "w"):
