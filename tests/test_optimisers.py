@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 import reference as ref
@@ -9,6 +11,7 @@ from conftest import random_occ
 
 from eadfa_cli import registry
 from eadfa_cli.config import GlobalPlannerConfig, RobotConfig, load_scenario
+from eadfa_cli.errors import NoPathFound
 from eadfa_cli.global_planner import astar_points, build_chain, path_stats, plan
 from eadfa_cli.maps import clearance_field
 from eadfa_cli.plugin_api import OptimiseContext
@@ -21,9 +24,18 @@ def length(p):
     return float(np.hypot(*np.diff(p, axis=0).T).sum())
 
 
-def random_problem(seed, size=16, density=0.22):
+def point_segment(x, a, b):
+    """Distance from point x to segment a-b (numpy arrays)."""
+    v = b - a
+    t = 0.0 if not v.any() else min(1.0, max(0.0, float(np.dot(x - a, v) / np.dot(v, v))))
+    return float(np.hypot(*(a + t * v - x)))
+
+
+def random_problem(seed, size=16, density=0.22, attempts=50):
+    """A random map and an A* path of at least 4 points on it; draws again when the pair is
+    unreachable (the reference Dijkstra must agree) or the path is shorter."""
     rng = np.random.default_rng(seed)
-    while True:
+    for _ in range(attempts):
         occ = random_occ(rng, size, size, density)
         free = np.argwhere(occ == 0)
         a, b = free[rng.choice(len(free), 2, replace=False)]
@@ -32,10 +44,12 @@ def random_problem(seed, size=16, density=0.22):
         g = grid.cell_centre(int(b[1]), int(b[0]))
         try:
             pts, _, _ = astar_points(grid, s, g)
-        except Exception:
+        except NoPathFound:
+            assert math.isinf(ref.dijkstra_cost(occ.tolist(), tuple(a), tuple(b)))
             continue
         if len(pts) >= 4:
             return grid, pts
+    pytest.fail(f"seed {seed}: no reachable pair with a path of 4+ points in {attempts} draws")
 
 
 CHAINS = {
@@ -83,7 +97,7 @@ def test_paper_chain_shortens_a_staircase_path():
 
 
 def test_d_safe_threshold_is_stricter_than_astar_threshold():
-    grid, pts = random_problem(3)
+    grid, pts = random_problem(10)  # a problem where both rules make shortcuts
     cfg_a = DEFAULT.global_planner
     cfg_d = GlobalPlannerConfig(**{**cfg_a.model_dump(), "threshold": "d_safe"})
     s, g = tuple(pts[0]), tuple(pts[-1])
@@ -94,7 +108,30 @@ def test_d_safe_threshold_is_stricter_than_astar_threshold():
     a, b = ra.stages[0].stats, rd.stages[0].stats
     assert ra.d_th == min(0.75, a.min_clearance)
     assert (a.length, a.min_clearance, a.turning_deg) == (b.length, b.min_clearance, b.turning_deg)
-    assert rd.final.stats.min_clearance >= 0.75 - 1e-9 or rd.final.stats.length >= ra.final.stats.length - 1e-9
+    # a path through cell centres beside a blocked square keeps 0.5 m: the rules differ here
+    assert ra.d_th == 0.5
+
+    def on_astar(p, q):
+        """p-q runs along the A* path (a collinear merge, or part of one A* segment): every point
+        of it, sampled 0.02 m apart, lies on the A* polyline."""
+        n = max(2, int(np.ceil(np.hypot(*(q - p)) / 0.02)) + 1)
+        for t in np.linspace(0.0, 1.0, n):
+            x = p + t * (q - p)
+            if min(point_segment(x, u, w) for u, w in zip(pts, pts[1:])) > 1e-9:
+                return False
+        return True
+
+    def shortcuts(result):
+        """Clearances of the final path's segments off the A* path: only those must be clear at
+        d_th (the A* path's own stretches keep its clearance, which may be lower)."""
+        fin = result.final.points
+        return [ref.segment_clearance(grid.occ.tolist(), 1.0, 0.0, 0.0, tuple(p), tuple(q))
+                for p, q in zip(fin, fin[1:]) if not on_astar(p, q)]
+
+    lax, strict = shortcuts(ra), shortcuts(rd)
+    assert lax and strict
+    assert min(lax) >= ra.d_th - 1e-9 and min(strict) >= 0.75 - 1e-9
+    assert min(lax) < 0.75  # the "astar" rule used its laxer threshold, which "d_safe" must not
 
 
 def test_every_registered_optimizer_honours_the_contract():
