@@ -18,10 +18,38 @@ settings.load_profile("ci")
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED_DATA = Path(os.environ.get("EADFA_SHARED_DATA", ROOT.parent / "shared" / "data"))
+# CI sets EADFA_REQUIRE_DATA=1: a missing or moved data set then fails its tests instead of
+# skipping them, so a layout change cannot silently drop every Moving AI and ROS check
+REQUIRE_DATA = os.environ.get("EADFA_REQUIRE_DATA", "") not in ("", "0")
 
-needs_shared = pytest.mark.skipif(not SHARED_DATA.is_dir(),
-                                  reason=f"external test data not found at {SHARED_DATA} "
-                                         "(only CI and developer machines have ../shared/data)")
+
+def need_shared(path: Path) -> Path:
+    """``path`` (inside SHARED_DATA) when it exists; else the test skips, or fails when
+    EADFA_REQUIRE_DATA is set."""
+    if not path.exists():
+        msg = (f"external test data not found: {path} (EADFA_SHARED_DATA={SHARED_DATA}; only CI and "
+               "developer machines have it)")
+        if REQUIRE_DATA:
+            pytest.fail(f"{msg}; EADFA_REQUIRE_DATA={os.environ['EADFA_REQUIRE_DATA']} requires it", pytrace=False)
+        pytest.skip(msg)
+    return path
+
+
+def shared_files(folder: str, pattern: str) -> list[Path]:
+    """The files matching ``pattern`` in SHARED_DATA/folder, sorted; when there are none, the pattern
+    itself as one missing path, so that a test parametrized over them still runs and
+    ``need_shared`` skips or fails it (an empty parameter set would skip silently)."""
+    found = sorted((SHARED_DATA / folder).glob(pattern)) if (SHARED_DATA / folder).is_dir() else []
+    return found or [SHARED_DATA / folder / pattern]
+
+
+needs_shared = pytest.mark.shared_data  # the data folder itself must exist (autouse fixture below)
+
+
+@pytest.fixture(autouse=True)
+def _shared_data_present(request):
+    if request.node.get_closest_marker("shared_data") is not None:
+        need_shared(SHARED_DATA)
 
 
 def random_occ(rng: np.random.Generator, rows: int, cols: int, density: float) -> np.ndarray:

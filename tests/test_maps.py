@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT, SHARED_DATA, needs_shared
+from conftest import ROOT, SHARED_DATA, need_shared, needs_shared
 
 from eadfa_cli.errors import MapError
 from eadfa_cli.maps import load_map, read_scen
@@ -127,7 +127,7 @@ def test_bundled_turtlebot_map_loads_in_world_frame():
 @pytest.mark.parametrize("name", ["willow_garage/willow-full-0.05.yaml", "nav2_depot/depot.yaml"])
 def test_shared_ros_maps_not_flipped(name):
     """The grid's top row (highest y) is the image's first row, as map_server reads it."""
-    yaml_path = SHARED_DATA / "ros" / name
+    yaml_path = need_shared(SHARED_DATA / "ros" / name)
     g = load_map(yaml_path, unknown_blocked=False)
     import yaml
 

@@ -5,12 +5,12 @@ from __future__ import annotations
 import json
 
 import pytest
-from conftest import ROOT, SHARED_DATA, needs_shared
+from conftest import ROOT, need_shared, needs_shared, shared_files
 
 from eadfa_cli.commands._scen import check_scen
 from eadfa_cli.maps import load_map, read_scen
 
-SHARED_SCENS = sorted((SHARED_DATA / "movingai").glob("*.map.scen")) if SHARED_DATA.is_dir() else []
+SHARED_SCENS = shared_files("movingai", "*.map.scen")
 
 
 def mismatches(map_path, scen_path, limit=None):
@@ -46,6 +46,8 @@ def test_scen_limit_and_mismatch_exit_code(cli, tmp_path):
 @needs_shared
 @pytest.mark.parametrize("scen", SHARED_SCENS, ids=lambda p: p.name)
 def test_first_200_problems_of_every_shared_file(scen):
+    need_shared(scen)
+    need_shared(scen.with_suffix(""))
     bad, total = mismatches(scen.with_suffix(""), scen, limit=200)
     assert total == min(200, len(read_scen(scen)))
     assert bad == []
@@ -55,5 +57,7 @@ def test_first_200_problems_of_every_shared_file(scen):
 @needs_shared
 @pytest.mark.parametrize("scen", SHARED_SCENS, ids=lambda p: p.name)
 def test_every_problem_of_every_shared_file(scen):
+    need_shared(scen)
+    need_shared(scen.with_suffix(""))
     bad, _ = mismatches(scen.with_suffix(""), scen)
     assert bad == []

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from conftest import ROOT, SHARED_DATA, needs_shared
+from conftest import ROOT, SHARED_DATA, need_shared, needs_shared
 
 # far-apart free points (world metres) in the largest free region after 0.4 m inflation
 ROS_CASES = {
@@ -28,7 +28,7 @@ def _plan(cli, yaml_path, start, goal, tmp_path, inflation=0.4):
 @pytest.mark.parametrize("name", list(ROS_CASES))
 def test_far_apart_plan_with_inflation(cli, tmp_path, name):
     start, goal = ROS_CASES[name]
-    doc = _plan(cli, SHARED_DATA / "ros" / name, start, goal, tmp_path)
+    doc = _plan(cli, need_shared(SHARED_DATA / "ros" / name), start, goal, tmp_path)
     a, final = doc["stages"][0], doc["stages"][-1]
     straight = ((goal[0] - start[0]) ** 2 + (goal[1] - start[1]) ** 2) ** 0.5
     assert final["length"] >= straight - 1e-9
