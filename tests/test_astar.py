@@ -136,7 +136,7 @@ def test_workspace_reuse_gives_the_results_of_a_fresh_call():
         problems.append((occ, s, g))
     fresh = []
     for occ, s, g in problems:
-        ka._local.ws = None
+        ka._local.workspace = None
         fresh.append(astar_grid(occ, s, g))
     ws = ka._workspace(200 * 200)
     for arr in (ws.state, ws.g, ws.pos, ws.heap.view(np.uint8)):  # garbage must not matter
@@ -294,23 +294,23 @@ def test_stage_visibility_tests_equal_geometry(seed):
     for _ in range(150):
         (ax, ay), (bx, by), (qx, qy) = point(), point(), point()
         d_th = float(rng.choice([0.5 * res, 0.75, rng.uniform(0, 1.5 * res), 0.0]))
-        wit = np.full(2, -1, np.int64)
+        witness = np.full(2, -1, np.int64)
         if len(blocked) and rng.random() < 0.5:
             r, c = blocked[rng.integers(len(blocked))]
-            wit[:] = (c, r)
+            witness[:] = (c, r)
         want = bool(geometry.segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th))
-        assert bool(stages._seen(occ, field, res, ox, oy, ax, ay, bx, by, d_th, wit)) == want
+        assert bool(stages._clear_with_witness(occ, field, res, ox, oy, ax, ay, bx, by, d_th, witness)) == want
         step = float(rng.choice([0.1, 0.05, 0.3])) * res
         want = int(geometry.first_clear_candidate(occ, field, res, ox, oy, ax, ay, qx, qy, bx, by, step, d_th))
         assert int(stages._first_clear_candidate(occ, field, res, ox, oy, ax, ay, qx, qy, bx, by, step, d_th,
-                                                 wit)) == want
+                                                 witness)) == want
 
 
 @pytest.mark.parametrize("seed", range(4))
 def test_witness_box_test_agrees_with_the_exact_distance(seed):
-    # stages._near_box (squared distances, separating axes) decides "segment within rad of a box"
-    # for the witness shortcuts; it must agree with geometry.segment_box_dist < rad except within
-    # rounding of rad, and never hold for rad <= 0
+    # stages._near_box (squared distances, separating axes) decides "segment within radius of a box"
+    # for the witness shortcuts; it must agree with geometry.segment_box_dist < radius except within
+    # rounding of radius, and never hold for radius <= 0
     from eadfa_cli.kernels import geometry, stages
 
     rng = np.random.default_rng(700 + seed)
@@ -324,11 +324,11 @@ def test_witness_box_test_agrees_with_the_exact_distance(seed):
             bx, by = ax, ay  # a point
         d = geometry.segment_box_dist(ax, ay, bx, by, ox + c0 * res, oy + r0 * res,
                                       ox + (c1 + 1) * res, oy + (r1 + 1) * res)
-        rad = float(rng.choice([d, d * (1 + 1e-3), d * (1 - 1e-3), rng.uniform(-0.1, 3) * res]))
-        got = bool(stages._near_box(ax, ay, bx, by, c0, r0, c1, r1, res, ox, oy, rad))
-        if rad <= 0.0:
+        radius = float(rng.choice([d, d * (1 + 1e-3), d * (1 - 1e-3), rng.uniform(-0.1, 3) * res]))
+        got = bool(stages._near_box(ax, ay, bx, by, c0, r0, c1, r1, res, ox, oy, radius))
+        if radius <= 0.0:
             assert not got
-        elif abs(d - rad) > 1e-9 * (1 + abs(ox) + abs(oy) + 40 * res):
-            assert got == (d < rad), (ax, ay, bx, by, c0, r0, c1, r1, rad, d)
+        elif abs(d - radius) > 1e-9 * (1 + abs(ox) + abs(oy) + 40 * res):
+            assert got == (d < radius), (ax, ay, bx, by, c0, r0, c1, r1, radius, d)
             decided += 1
     assert decided > 2000

@@ -5,40 +5,12 @@ deeper node), exactly like the plain-Python twin ``tests/reference.py``. Costs a
 (1 and sqrt 2); the caller multiplies by the resolution.
 
 ``astar_grid`` (plain Python) picks the kernel and lends it a per-thread workspace kept between
-queries (``_workspace``). Its results depend on the arguments only: the kernel rewrites the
-whole ``state`` array first and reads every other workspace entry only after writing it in the
-same query (``g``/``pos`` only of cells flagged "discovered" in ``state``, the heap below ``size``).
-
-``_astar_packed`` (rows, cols <= 4096) differs from the twin only in ways that cannot change the
-expansion order, the parents, the costs or the count:
-
-* Heap entries are two uint64 words compared lexicographically. ``k1`` = the bit pattern of f:
-  f is finite and >= 0, and non-negative IEEE doubles order like their bit patterns read as
-  unsigned integers. ``k2`` = the top 39 bits of h's bit pattern, then the padded cell index in
-  the low 25 bits ((rows+2)*(cols+2) <= 4098**2 < 2**25; the padded index orders like
-  row*cols + col, both being row-major). Truncating h cannot reorder two h values: h = sqrt2*m + d
-  with integers 0 <= m, d <= 4095, so two distinct h differ by |Dd + sqrt2*Dm| >= 1 if Dm = 0, else
-  by at least min over 1 <= q <= 4095 of |q*sqrt2 - round(q*sqrt2)| = 1.4868e-4 (q = 2378, a Pell
-  convergent; best approximations occur only at convergents, the next is q = 5741). The computed h
-  is within 1e-12 of the real one. h < sqrt2*4095 < 2**13, so the 27 mantissa bits kept leave a
-  truncation step <= 2**(12-27) = 3.05e-5 < 1.4868e-4: distinct h fall in distinct steps, and
-  truncation is monotone, so (top bits, index) orders exactly like (h, index).
-* Decrease-key instead of lazy deletion: an improved open cell moves up in place (``pos`` holds
-  each open cell's heap slot) instead of being pushed again. The twin's stale entries of a cell
-  are never smaller than its newest one (g only decreases, h is fixed), so its next live pop is
-  always the open cell with the smallest current key - the one this heap pops; equal duplicates
-  only ever expand the same cell once in both.
-* Open cells have distinct keys (the index is part of ``k2``), so any correct priority queue pops
-  the same cell: here a 4-ary heap (half the depth of a binary one; the smallest of four children
-  is picked without branches).
-* A fresh child whose key beats the heap root is held in registers (``nk1``, ``nk2``) instead of
-  being pushed; the next pop takes the smaller of it and the root (pushing it if the root wins),
-  so every pop is still the minimum over all open cells.
-* The grid is copied into a padded byte array with a blocked border, so neighbours need no bounds
-  checks. ``state`` bits: 1 occupied, 2 closed, 4 discovered (g valid), bits 3-5 the direction of
-  the parent move (replaces a parent array).
-
-Larger maps use ``_astar_general``: the twin's search with (f, h, index) in three heap arrays.
+queries (``_workspace``); its results depend on the arguments only. ``_astar_packed`` (rows, cols
+<= 4096) packs each heap key into two uint64 words, decreases keys in place in a 4-ary heap, holds
+a child that beats the root aside instead of pushing it, and keeps the parents as move directions
+in a padded state array; none of this can change the expansion order, the parents, the costs or
+the count (the argument: docs/design/global-path-kernels.md). Larger maps use ``_astar_general``:
+the twin's search with (f, h, index) in three heap arrays.
 """
 
 import math
@@ -52,185 +24,187 @@ MAX_PACKED_SIDE = 4096
 
 
 @njit
-def _sift_up(heap, pos, i, k1, k2, q, idx_mask):
-    """Put key (k1, k2) of padded cell q at slot i of the 4-ary heap and sift it up: a parent
-    with a larger key moves down. ``pos`` follows every entry moved."""
-    while i > 0:
-        pi = (i - 1) >> 2
-        pk1 = heap[2 * pi]
-        pk2 = heap[2 * pi + 1]
-        if k1 < pk1 or (k1 == pk1 and k2 < pk2):
-            heap[2 * i] = pk1
-            heap[2 * i + 1] = pk2
-            pos[np.int64(pk2 & idx_mask)] = i
-            i = pi
+def _sift_up(heap, pos, slot, k1, k2, cell, idx_mask):
+    """Put key (k1, k2) of padded cell ``cell`` at ``slot`` of the 4-ary heap and sift it up: a
+    parent with a larger key moves down. ``pos`` follows every entry moved."""
+    while slot > 0:
+        parent = (slot - 1) >> 2
+        parent_k1 = heap[2 * parent]
+        parent_k2 = heap[2 * parent + 1]
+        if k1 < parent_k1 or (k1 == parent_k1 and k2 < parent_k2):
+            heap[2 * slot] = parent_k1
+            heap[2 * slot + 1] = parent_k2
+            pos[np.int64(parent_k2 & idx_mask)] = slot
+            slot = parent
         else:
             break
-    heap[2 * i] = k1
-    heap[2 * i + 1] = k2
-    pos[q] = i
+    heap[2 * slot] = k1
+    heap[2 * slot + 1] = k2
+    pos[cell] = slot
 
 
 @njit
-def _search(state, g, pos, heap, w, gr, gc, pgoal):
+def _search(state, g, pos, heap, width, goal_row, goal_col, goal_cell):
     """The main loop of ``_astar_packed`` on its padded workspace (start already in heap[0:2]);
-    ``gr``, ``gc`` are the goal's padded row and column. Returns (found, expansions)."""
+    ``width`` is the padded row length, ``goal_row``, ``goal_col`` the goal's padded row and column,
+    ``goal_cell`` its padded index. Returns (found, expansions)."""
     sqrt2 = math.sqrt(2.0)
     idx_mask = np.uint64((1 << 25) - 1)
     h_mask = ~idx_mask
     bits_f = np.empty(1, np.float64)
     bits_u = bits_f.view(np.uint64)  # a float64's bit pattern: write bits_f[0], read bits_u[0]
     # moves E, N, W, S, NE, NW, SW, SE (row 0 at the bottom) as padded offsets
-    offs = (1, w, -1, -w, w + 1, w - 1, -w - 1, -w + 1)
-    drs = (0, 1, 0, -1, 1, 1, -1, -1)
-    dcs = (1, 0, -1, 0, 1, -1, -1, 1)
-    low = np.zeros(256, np.int64)  # index of the lowest set bit of a byte
-    for v in range(1, 256):
-        b = 0
-        while (v >> b) & 1 == 0:
-            b += 1
-        low[v] = b
+    move_offsets = (1, width, -1, -width, width + 1, width - 1, -width - 1, -width + 1)
+    move_dr = (0, 1, 0, -1, 1, 1, -1, -1)
+    move_dc = (1, 0, -1, 0, 1, -1, -1, 1)
+    lowest_bit = np.zeros(256, np.int64)  # index of the lowest set bit of a byte
+    for byte in range(1, 256):
+        bit = 0
+        while (byte >> bit) & 1 == 0:
+            bit += 1
+        lowest_bit[byte] = bit
     size = 1
     expansions = 0
-    has_next = False
-    nk1 = np.uint64(0)
-    nk2 = np.uint64(0)
+    holding = False
+    held_k1 = np.uint64(0)
+    held_k2 = np.uint64(0)
     while True:
         # pop the minimum of the held entry and the 4-ary heap
-        take_next = False
-        if has_next:
-            has_next = False
-            if size > 0 and (heap[0] < nk1 or (heap[0] == nk1 and heap[1] < nk2)):
+        take_held = False
+        if holding:
+            holding = False
+            if size > 0 and (heap[0] < held_k1 or (heap[0] == held_k1 and heap[1] < held_k2)):
                 # the root wins: push the held entry
-                _sift_up(heap, pos, size, nk1, nk2, np.int64(nk2 & idx_mask), idx_mask)
+                _sift_up(heap, pos, size, held_k1, held_k2, np.int64(held_k2 & idx_mask), idx_mask)
                 size += 1
             else:
-                take_next = True
-        if take_next:
-            p = np.int64(nk2 & idx_mask)
+                take_held = True
+        if take_held:
+            cell = np.int64(held_k2 & idx_mask)
         else:
             if size == 0:
                 break
-            p = np.int64(heap[1] & idx_mask)
+            cell = np.int64(heap[1] & idx_mask)
             size -= 1
             if size > 0:  # sift the last entry down from the root
-                lk1 = heap[2 * size]
-                lk2 = heap[2 * size + 1]
-                i = 0
+                last_k1 = heap[2 * size]
+                last_k2 = heap[2 * size + 1]
+                slot = 0
                 while True:
-                    c0 = 4 * i + 1
-                    if c0 + 3 < size:  # four children: branch-free minimum
-                        a1 = heap[2 * c0]
-                        a2 = heap[2 * c0 + 1]
-                        b1 = heap[2 * c0 + 2]
-                        b2 = heap[2 * c0 + 3]
-                        e1 = heap[2 * c0 + 4]
-                        e2 = heap[2 * c0 + 5]
-                        d1 = heap[2 * c0 + 6]
-                        d2 = heap[2 * c0 + 7]
-                        lab = (b1 < a1) | ((b1 == a1) & (b2 < a2))
-                        led = (d1 < e1) | ((d1 == e1) & (d2 < e2))
-                        x1 = b1 if lab else a1
-                        x2 = b2 if lab else a2
-                        xi = c0 + 1 if lab else c0
-                        y1 = d1 if led else e1
-                        y2 = d2 if led else e2
-                        yi = c0 + 3 if led else c0 + 2
-                        lxy = (y1 < x1) | ((y1 == x1) & (y2 < x2))
-                        bk1 = y1 if lxy else x1
-                        bk2 = y2 if lxy else x2
-                        best = yi if lxy else xi
-                    elif c0 < size:
-                        best = c0
-                        bk1 = heap[2 * c0]
-                        bk2 = heap[2 * c0 + 1]
-                        for j in range(c0 + 1, size):
-                            j1 = heap[2 * j]
-                            j2 = heap[2 * j + 1]
-                            if j1 < bk1 or (j1 == bk1 and j2 < bk2):
-                                best = j
-                                bk1 = j1
-                                bk2 = j2
+                    child0 = 4 * slot + 1
+                    if child0 + 3 < size:  # four children: branch-free minimum
+                        # their keys a, b, e, d (word 1, word 2); x = the smaller of a, b, y of e, d
+                        a1 = heap[2 * child0]
+                        a2 = heap[2 * child0 + 1]
+                        b1 = heap[2 * child0 + 2]
+                        b2 = heap[2 * child0 + 3]
+                        e1 = heap[2 * child0 + 4]
+                        e2 = heap[2 * child0 + 5]
+                        d1 = heap[2 * child0 + 6]
+                        d2 = heap[2 * child0 + 7]
+                        b_wins = (b1 < a1) | ((b1 == a1) & (b2 < a2))
+                        d_wins = (d1 < e1) | ((d1 == e1) & (d2 < e2))
+                        x1 = b1 if b_wins else a1
+                        x2 = b2 if b_wins else a2
+                        x_slot = child0 + 1 if b_wins else child0
+                        y1 = d1 if d_wins else e1
+                        y2 = d2 if d_wins else e2
+                        y_slot = child0 + 3 if d_wins else child0 + 2
+                        y_wins = (y1 < x1) | ((y1 == x1) & (y2 < x2))
+                        best_k1 = y1 if y_wins else x1
+                        best_k2 = y2 if y_wins else x2
+                        best_slot = y_slot if y_wins else x_slot
+                    elif child0 < size:
+                        best_slot = child0
+                        best_k1 = heap[2 * child0]
+                        best_k2 = heap[2 * child0 + 1]
+                        for j in range(child0 + 1, size):
+                            j_k1 = heap[2 * j]
+                            j_k2 = heap[2 * j + 1]
+                            if j_k1 < best_k1 or (j_k1 == best_k1 and j_k2 < best_k2):
+                                best_slot = j
+                                best_k1 = j_k1
+                                best_k2 = j_k2
                     else:
                         break
-                    if bk1 < lk1 or (bk1 == lk1 and bk2 < lk2):
-                        heap[2 * i] = bk1
-                        heap[2 * i + 1] = bk2
-                        pos[np.int64(bk2 & idx_mask)] = i
-                        i = best
+                    if best_k1 < last_k1 or (best_k1 == last_k1 and best_k2 < last_k2):
+                        heap[2 * slot] = best_k1
+                        heap[2 * slot + 1] = best_k2
+                        pos[np.int64(best_k2 & idx_mask)] = slot
+                        slot = best_slot
                     else:
                         break
-                heap[2 * i] = lk1
-                heap[2 * i + 1] = lk2
-                pos[np.int64(lk2 & idx_mask)] = i
-        state[p] |= 2
+                heap[2 * slot] = last_k1
+                heap[2 * slot + 1] = last_k2
+                pos[np.int64(last_k2 & idx_mask)] = slot
+        state[cell] |= 2
         expansions += 1
-        if p == pgoal:
+        if cell == goal_cell:
             return True, expansions
-        r = p // w
-        c = p - r * w
-        gn = g[p]
-        # bit k of m: move k allowed (target free and not closed, no corner cut)
-        se = state[p + 1]
-        sn = state[p + w]
-        sw = state[p - 1]
-        ss = state[p - w]
-        oe = se & 1
-        on = sn & 1
-        ow = sw & 1
-        os_ = ss & 1
-        m = (((se | (se >> 1)) & 1) | (((sn | (sn >> 1)) & 1) << 1) | (((sw | (sw >> 1)) & 1) << 2)
-             | (((ss | (ss >> 1)) & 1) << 3))
-        s4 = state[p + w + 1]
-        s5 = state[p + w - 1]
-        s6 = state[p - w - 1]
-        s7 = state[p - w + 1]
-        m |= ((s4 | (s4 >> 1) | oe | on) & 1) << 4
-        m |= ((s5 | (s5 >> 1) | ow | on) & 1) << 5
-        m |= ((s6 | (s6 >> 1) | ow | os_) & 1) << 6
-        m |= ((s7 | (s7 >> 1) | oe | os_) & 1) << 7
-        m = (~m) & 255
-        while m != 0:
-            k = low[m]
-            m &= m - 1
-            q = p + offs[k]
-            if k >= 4:
-                ng = gn + sqrt2
+        row = cell // width
+        col = cell - row * width
+        g_cell = g[cell]
+        # bit k set: move k not allowed (target blocked or closed, or a corner cut); inverted below
+        state_e = state[cell + 1]
+        state_n = state[cell + width]
+        state_w = state[cell - 1]
+        state_s = state[cell - width]
+        occ_e = state_e & 1
+        occ_n = state_n & 1
+        occ_w = state_w & 1
+        occ_s = state_s & 1
+        allowed = (((state_e | (state_e >> 1)) & 1) | (((state_n | (state_n >> 1)) & 1) << 1)
+                   | (((state_w | (state_w >> 1)) & 1) << 2) | (((state_s | (state_s >> 1)) & 1) << 3))
+        state_ne = state[cell + width + 1]
+        state_nw = state[cell + width - 1]
+        state_sw = state[cell - width - 1]
+        state_se = state[cell - width + 1]
+        allowed |= ((state_ne | (state_ne >> 1) | occ_e | occ_n) & 1) << 4
+        allowed |= ((state_nw | (state_nw >> 1) | occ_w | occ_n) & 1) << 5
+        allowed |= ((state_sw | (state_sw >> 1) | occ_w | occ_s) & 1) << 6
+        allowed |= ((state_se | (state_se >> 1) | occ_e | occ_s) & 1) << 7
+        allowed = (~allowed) & 255
+        while allowed != 0:
+            move = lowest_bit[allowed]
+            allowed &= allowed - 1
+            neighbour = cell + move_offsets[move]
+            if move >= 4:
+                g_new = g_cell + sqrt2
             else:
-                ng = gn + 1.0
-            fresh = (state[q] & 4) == 0
+                g_new = g_cell + 1.0
+            fresh = (state[neighbour] & 4) == 0
             if not fresh:
-                if not ng < g[q]:
+                if not g_new < g[neighbour]:
                     continue
-            g[q] = ng
-            state[q] = np.uint8(4 | (k << 3))
-            ddx = abs(c + dcs[k] - gc)
-            ddy = abs(r + drs[k] - gr)
-            h = sqrt2 * min(ddx, ddy) + abs(ddx - ddy)
-            bits_f[0] = ng + h
+            g[neighbour] = g_new
+            state[neighbour] = np.uint8(4 | (move << 3))
+            dx_goal = abs(col + move_dc[move] - goal_col)
+            dy_goal = abs(row + move_dr[move] - goal_row)
+            h = sqrt2 * min(dx_goal, dy_goal) + abs(dx_goal - dy_goal)
+            bits_f[0] = g_new + h
             k1 = bits_u[0]
             bits_f[0] = h
-            k2 = (bits_u[0] & h_mask) | np.uint64(q)
+            k2 = (bits_u[0] & h_mask) | np.uint64(neighbour)
             if fresh:
-                if not has_next:
+                if not holding:
                     if size == 0 or k1 < heap[0] or (k1 == heap[0] and k2 < heap[1]):
-                        has_next = True  # beats the root: hold it instead of pushing
-                        nk1 = k1
-                        nk2 = k2
+                        holding = True  # beats the root: hold it instead of pushing
+                        held_k1 = k1
+                        held_k2 = k2
                         continue
-                elif k1 < nk1 or (k1 == nk1 and k2 < nk2):
-                    t1 = nk1  # hold the new one, push the one held so far
-                    t2 = nk2
-                    nk1 = k1
-                    nk2 = k2
-                    k1 = t1
-                    k2 = t2
-                    q = np.int64(k2 & idx_mask)
-                i = size
+                elif k1 < held_k1 or (k1 == held_k1 and k2 < held_k2):
+                    swap_k1 = held_k1  # hold the new one, push the one held so far
+                    swap_k2 = held_k2
+                    held_k1 = k1
+                    held_k2 = k2
+                    k1 = swap_k1
+                    k2 = swap_k2
+                    neighbour = np.int64(k2 & idx_mask)  # the cell pushed is the one held before
+                slot = size
                 size += 1
             else:
-                i = np.int64(pos[q])  # decrease-key: the key only got smaller
-            _sift_up(heap, pos, i, k1, k2, q, idx_mask)
+                slot = np.int64(pos[neighbour])  # decrease-key: the key only got smaller
+            _sift_up(heap, pos, slot, k1, k2, neighbour, idx_mask)
     return False, expansions
 
 
@@ -238,105 +212,111 @@ def _search(state, g, pos, heap, w, gr, gc, pgoal):
 def _astar_packed(occ, start, goal, state, g, pos, heap):
     """The search of ``astar_grid`` for rows, cols <= 4096 on a workspace of n >= (rows+2)*(cols+2)
     cells: ``state`` uint8[n], ``g`` float64[n], ``pos`` int32[n], ``heap`` uint64[2n]; their
-    contents on entry do not matter. Returns (path, cost, expansions)."""
+    contents on entry do not matter. Returns (path, cost, expansions).
+
+    The grid is copied into ``state`` with a blocked border, so neighbours need no bounds checks.
+    ``state`` bits: 1 occupied, 2 closed, 4 discovered (g valid), bits 3-5 the direction of the
+    parent move. Heap entries are (k1, k2): k1 the bit pattern of f, k2 the top 39 bits of h's
+    bit pattern above the padded cell index (25 bits)."""
     rows, cols = occ.shape
-    w = cols + 2
-    npad = (rows + 2) * w
-    for i in range(w):  # blocked border; this also clears every bit of the last query
+    width = cols + 2
+    n_padded = (rows + 2) * width
+    for i in range(width):  # blocked border; this also clears every bit of the last query
         state[i] = 1
-        state[npad - w + i] = 1
-    for r in range(rows):
-        base = (r + 1) * w
-        state[base] = 1
-        state[base + w - 1] = 1
-        for c in range(cols):
-            state[base + 1 + c] = 1 if occ[r, c] != 0 else 0
+        state[n_padded - width + i] = 1
+    for row in range(rows):
+        row_start = (row + 1) * width
+        state[row_start] = 1
+        state[row_start + width - 1] = 1
+        for col in range(cols):
+            state[row_start + 1 + col] = 1 if occ[row, col] != 0 else 0
     sqrt2 = math.sqrt(2.0)
     idx_mask = np.uint64((1 << 25) - 1)
     bits_f = np.empty(1, np.float64)
     bits_u = bits_f.view(np.uint64)
-    gr = goal // cols
-    gc = goal % cols
-    sr = start // cols
-    sc = start % cols
-    ps = (sr + 1) * w + sc + 1
-    pgoal = (gr + 1) * w + gc + 1
-    g[ps] = 0.0
-    state[ps] |= 4
-    dx = abs(sc - gc)
-    dy = abs(sr - gr)
+    goal_row = goal // cols
+    goal_col = goal % cols
+    start_row = start // cols
+    start_col = start % cols
+    start_cell = (start_row + 1) * width + start_col + 1
+    goal_cell = (goal_row + 1) * width + goal_col + 1
+    g[start_cell] = 0.0
+    state[start_cell] |= 4
+    dx = abs(start_col - goal_col)
+    dy = abs(start_row - goal_row)
     h0 = sqrt2 * min(dx, dy) + abs(dx - dy)
     bits_f[0] = h0
     heap[0] = bits_u[0]
-    heap[1] = (bits_u[0] & ~idx_mask) | np.uint64(ps)
-    pos[ps] = 0
-    found, expansions = _search(state, g, pos, heap, w, gr + 1, gc + 1, pgoal)
+    heap[1] = (bits_u[0] & ~idx_mask) | np.uint64(start_cell)
+    pos[start_cell] = 0
+    found, expansions = _search(state, g, pos, heap, width, goal_row + 1, goal_col + 1, goal_cell)
     if not found:
         return np.empty(0, np.int64), np.inf, expansions
-    offs = (1, w, -1, -w, w + 1, w - 1, -w - 1, -w + 1)
+    move_offsets = (1, width, -1, -width, width + 1, width - 1, -width - 1, -width + 1)
     count = 1
-    v = pgoal
-    while v != ps:
-        v -= offs[state[v] >> 3]
+    cell = goal_cell
+    while cell != start_cell:
+        cell -= move_offsets[state[cell] >> 3]
         count += 1
     path = np.empty(count, np.int64)
-    v = pgoal
+    cell = goal_cell
     for i in range(count - 1, -1, -1):
-        path[i] = (v // w - 1) * cols + (v % w - 1)
+        path[i] = (cell // width - 1) * cols + (cell % width - 1)
         if i > 0:
-            v -= offs[state[v] >> 3]
-    return path, g[pgoal], expansions
+            cell -= move_offsets[state[cell] >> 3]
+    return path, g[goal_cell], expansions
 
 
 @njit
-def _less(fa, ha, na, fb, hb, nb):
-    if fa != fb:
-        return fa < fb
-    if ha != hb:
-        return ha < hb
-    return na < nb
+def _less(f_a, h_a, node_a, f_b, h_b, node_b):
+    """Entry a before entry b: (f, h, node) compared in that order."""
+    if f_a != f_b:
+        return f_a < f_b
+    if h_a != h_b:
+        return h_a < h_b
+    return node_a < node_b
 
 
 @njit
 def _astar_general(occ, start, goal):
     """The same search for any map size: (f, h, node) in three heap arrays, fresh arrays per call."""
     rows, cols = occ.shape
-    n = rows * cols
+    n_cells = rows * cols
     sqrt2 = math.sqrt(2.0)
-    g = np.full(n, np.inf)
-    parent = np.full(n, -1, np.int64)
-    closed = np.zeros(n, np.uint8)
-    cap = 1024
-    hf = np.empty(cap)
-    hh = np.empty(cap)
-    hn = np.empty(cap, np.int64)
+    g = np.full(n_cells, np.inf)
+    parent = np.full(n_cells, -1, np.int64)
+    closed = np.zeros(n_cells, np.uint8)
+    capacity = 1024
+    heap_f = np.empty(capacity)
+    heap_h = np.empty(capacity)
+    heap_node = np.empty(capacity, np.int64)
     size = 0
-    gr = goal // cols
-    gc = goal % cols
+    goal_row = goal // cols
+    goal_col = goal % cols
     # neighbour order: E, N, W, S, NE, NW, SW, SE
-    drs = np.array([0, 1, 0, -1, 1, 1, -1, -1])
-    dcs = np.array([1, 0, -1, 0, 1, -1, -1, 1])
+    move_dr = np.array([0, 1, 0, -1, 1, 1, -1, -1])
+    move_dc = np.array([1, 0, -1, 0, 1, -1, -1, 1])
 
     g[start] = 0.0
-    sr = start // cols
-    sc = start % cols
-    dx = abs(sc - gc)
-    dy = abs(sr - gr)
+    start_row = start // cols
+    start_col = start % cols
+    dx = abs(start_col - goal_col)
+    dy = abs(start_row - goal_row)
     h0 = sqrt2 * min(dx, dy) + abs(dx - dy)
-    hf[0] = h0
-    hh[0] = h0
-    hn[0] = start
+    heap_f[0] = h0
+    heap_h[0] = h0
+    heap_node[0] = start
     size = 1
     expansions = 0
     found = False
     while size > 0:
         # pop
-        node = hn[0]
+        node = heap_node[0]
         size -= 1
         if size > 0:
-            lf = hf[size]
-            lh = hh[size]
-            ln = hn[size]
+            last_f = heap_f[size]
+            last_h = heap_h[size]
+            last_node = heap_node[size]
             i = 0
             while True:
                 left = 2 * i + 1
@@ -344,18 +324,19 @@ def _astar_general(occ, start, goal):
                     break
                 best = left
                 right = left + 1
-                if right < size and _less(hf[right], hh[right], hn[right], hf[left], hh[left], hn[left]):
+                if right < size and _less(heap_f[right], heap_h[right], heap_node[right],
+                                          heap_f[left], heap_h[left], heap_node[left]):
                     best = right
-                if _less(hf[best], hh[best], hn[best], lf, lh, ln):
-                    hf[i] = hf[best]
-                    hh[i] = hh[best]
-                    hn[i] = hn[best]
+                if _less(heap_f[best], heap_h[best], heap_node[best], last_f, last_h, last_node):
+                    heap_f[i] = heap_f[best]
+                    heap_h[i] = heap_h[best]
+                    heap_node[i] = heap_node[best]
                     i = best
                 else:
                     break
-            hf[i] = lf
-            hh[i] = lh
-            hn[i] = ln
+            heap_f[i] = last_f
+            heap_h[i] = last_h
+            heap_node[i] = last_node
         if closed[node]:
             continue
         closed[node] = 1
@@ -363,72 +344,73 @@ def _astar_general(occ, start, goal):
         if node == goal:
             found = True
             break
-        r = node // cols
-        c = node % cols
-        gn = g[node]
-        for k in range(8):
-            nr = r + drs[k]
-            nc = c + dcs[k]
-            if nr < 0 or nr >= rows or nc < 0 or nc >= cols:
+        row = node // cols
+        col = node % cols
+        g_node = g[node]
+        for move in range(8):
+            nb_row = row + move_dr[move]
+            nb_col = col + move_dc[move]
+            if nb_row < 0 or nb_row >= rows or nb_col < 0 or nb_col >= cols:
                 continue
-            if occ[nr, nc] != 0:
+            if occ[nb_row, nb_col] != 0:
                 continue
-            if k >= 4:
-                if occ[r, nc] != 0 or occ[nr, c] != 0:
+            if move >= 4:
+                if occ[row, nb_col] != 0 or occ[nb_row, col] != 0:
                     continue  # no corner cutting
                 step = sqrt2
             else:
                 step = 1.0
-            nb = nr * cols + nc
-            if closed[nb]:
+            neighbour = nb_row * cols + nb_col
+            if closed[neighbour]:
                 continue
-            ng = gn + step
-            if ng < g[nb]:
-                g[nb] = ng
-                parent[nb] = node
-                ddx = abs(nc - gc)
-                ddy = abs(nr - gr)
-                h = sqrt2 * min(ddx, ddy) + abs(ddx - ddy)
-                f = ng + h
-                if size == cap:
-                    cap *= 2
-                    nf = np.empty(cap)
-                    nh = np.empty(cap)
-                    nn = np.empty(cap, np.int64)
-                    nf[:size] = hf[:size]
-                    nh[:size] = hh[:size]
-                    nn[:size] = hn[:size]
-                    hf = nf
-                    hh = nh
-                    hn = nn
+            g_new = g_node + step
+            if g_new < g[neighbour]:
+                g[neighbour] = g_new
+                parent[neighbour] = node
+                dx_goal = abs(nb_col - goal_col)
+                dy_goal = abs(nb_row - goal_row)
+                h = sqrt2 * min(dx_goal, dy_goal) + abs(dx_goal - dy_goal)
+                f = g_new + h
+                if size == capacity:
+                    capacity *= 2
+                    grown_f = np.empty(capacity)
+                    grown_h = np.empty(capacity)
+                    grown_node = np.empty(capacity, np.int64)
+                    grown_f[:size] = heap_f[:size]
+                    grown_h[:size] = heap_h[:size]
+                    grown_node[:size] = heap_node[:size]
+                    heap_f = grown_f
+                    heap_h = grown_h
+                    heap_node = grown_node
                 # push (sift up)
                 i = size
                 size += 1
                 while i > 0:
-                    p = (i - 1) // 2
-                    if _less(f, h, nb, hf[p], hh[p], hn[p]):
-                        hf[i] = hf[p]
-                        hh[i] = hh[p]
-                        hn[i] = hn[p]
-                        i = p
+                    parent_slot = (i - 1) // 2
+                    if _less(f, h, neighbour,
+                             heap_f[parent_slot], heap_h[parent_slot], heap_node[parent_slot]):
+                        heap_f[i] = heap_f[parent_slot]
+                        heap_h[i] = heap_h[parent_slot]
+                        heap_node[i] = heap_node[parent_slot]
+                        i = parent_slot
                     else:
                         break
-                hf[i] = f
-                hh[i] = h
-                hn[i] = nb
+                heap_f[i] = f
+                heap_h[i] = h
+                heap_node[i] = neighbour
     if not found:
         return np.empty(0, np.int64), np.inf, expansions
     count = 1
-    v = goal
-    while v != start:
-        v = parent[v]
+    cell = goal
+    while cell != start:
+        cell = parent[cell]
         count += 1
     path = np.empty(count, np.int64)
-    v = goal
+    cell = goal
     for i in range(count - 1, -1, -1):
-        path[i] = v
+        path[i] = cell
         if i > 0:
-            v = parent[v]
+            cell = parent[cell]
     return path, g[goal], expansions
 
 
@@ -447,14 +429,14 @@ class _Workspace:
 _local = threading.local()  # one workspace per thread (the kernels release the GIL)
 
 
-def _workspace(npad: int) -> _Workspace:
-    ws = getattr(_local, "ws", None)
+def _workspace(n_padded: int) -> _Workspace:
+    workspace = getattr(_local, "workspace", None)
     # reuse one that is big enough but at most 4x too big, so a huge map once does not pin its
     # memory for every later small one
-    if ws is None or not (npad <= ws.size <= max(4 * npad, 1 << 16)):
-        ws = _Workspace(max(npad, 1 << 14))
-        _local.ws = ws
-    return ws
+    if workspace is None or not (n_padded <= workspace.size <= max(4 * n_padded, 1 << 16)):
+        workspace = _Workspace(max(n_padded, 1 << 14))
+        _local.workspace = workspace
+    return workspace
 
 
 def astar_grid(occ, start, goal, packed=None):
@@ -479,8 +461,9 @@ def astar_grid(occ, start, goal, packed=None):
     elif packed and not fits:
         raise ValueError(f"the packed kernel needs rows, cols <= {MAX_PACKED_SIDE}, got {rows}x{cols}")
     if packed:
-        ws = _workspace((rows + 2) * (cols + 2))
-        path, cost, exp = _astar_packed(occ, start, goal, ws.state, ws.g, ws.pos, ws.heap)
+        workspace = _workspace((rows + 2) * (cols + 2))
+        path, cost, expansions = _astar_packed(occ, start, goal, workspace.state, workspace.g, workspace.pos,
+                                               workspace.heap)
     else:
-        path, cost, exp = _astar_general(occ, start, goal)
-    return path, float(cost), int(exp)
+        path, cost, expansions = _astar_general(occ, start, goal)
+    return path, float(cost), int(expansions)

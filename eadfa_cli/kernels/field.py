@@ -1,20 +1,12 @@
 """The clearance field (SPEC §1) as an exact separable distance transform.
 
 The distance from a cell centre to a blocked *square* separates per axis: ``max(|d| - 1/2, 0)``
-cells along each, d the offset in cells. In half-cells that is ``a(d) = max(2|d| - 1, 0)``, an
-integer, so the squared distance ``a(dr)^2 + a(dc)^2`` is an exact integer too:
-
-1. per column, the offset to the nearest blocked cell of that column (two sweeps);
-2. per row, the lower envelope of parabolas (Felzenszwalb & Huttenlocher 2012) over half-cell
-   positions. A square at column c' spans positions 2c' - 1 .. 2c' + 1, and
-   ``min(|2c - p| : p in that span) = a(c - c')``, so each square puts its column value at its
-   edges (odd positions, shared by neighbours: the smaller wins) and its centre (even). Queries
-   are at the even positions 2c.
-
-Values are integers below 2^53, so float intersections of the envelope are exact enough to keep
-it exact: equal rationals round alike, and distinct ones with these small denominators differ by
-far more than the rounding. The result is ``sqrt(k) * (res / 2)``: what an exact Euclidean
-transform on the doubled grid gives (scipy's, checked in tests/test_geometry.py).
+cells along each, d the offset in cells, which is an integer in half-cells. So the squared
+distance in half-cells is an exact integer, computed per column (two sweeps) and then per row as
+the lower envelope of parabolas (Felzenszwalb & Huttenlocher 2012) over half-cell positions. The
+result, ``sqrt(k) * (res / 2)``, equals scipy's exact Euclidean transform on the doubled grid
+(checked in tests/test_geometry.py). Why the float arithmetic keeps it exact:
+docs/design/global-path-kernels.md.
 """
 
 import math
@@ -29,54 +21,58 @@ def square_distance_sq(blocked):
     """Squared distances in half-cells (int64) from every cell centre to the nearest cell with
     ``blocked != 0``. Every column must hold a blocked cell (pad the map with a blocked frame)."""
     rows, cols = blocked.shape
-    big = 4 * (rows + cols) + 8
-    a = np.empty((rows, cols), np.int64)  # a(offset to the column's nearest blocked cell)
-    last = np.full(cols, -1, np.int64)
+    far = 4 * (rows + cols) + 8
+    # offset (in rows) to the column's nearest blocked cell, then a(offset) = max(2|offset| - 1, 0)
+    column_dist = np.empty((rows, cols), np.int64)
+    last_blocked = np.full(cols, -1, np.int64)
     for r in range(rows):  # row by row, all columns at once: contiguous reads
         for c in range(cols):
             if blocked[r, c] != 0:
-                last[c] = r
-            a[r, c] = r - last[c] if last[c] >= 0 else big
-    last[:] = -1
+                last_blocked[c] = r
+            column_dist[r, c] = r - last_blocked[c] if last_blocked[c] >= 0 else far
+    last_blocked[:] = -1
     for r in range(rows - 1, -1, -1):
         for c in range(cols):
             if blocked[r, c] != 0:
-                last[c] = r
-            if last[c] >= 0 and last[c] - r < a[r, c]:
-                a[r, c] = last[c] - r
-            a[r, c] = max(2 * a[r, c] - 1, 0)  # final for row r: in half-cells
-    n = 2 * cols + 1  # positions -1 .. 2 cols - 1, stored at index position + 1
-    f = np.empty(n, np.float64)
-    v = np.empty(n, np.int64)
-    z = np.empty(n + 1, np.float64)
+                last_blocked[c] = r
+            if last_blocked[c] >= 0 and last_blocked[c] - r < column_dist[r, c]:
+                column_dist[r, c] = last_blocked[c] - r
+            column_dist[r, c] = max(2 * column_dist[r, c] - 1, 0)  # final for row r: in half-cells
+    n_pos = 2 * cols + 1  # positions -1 .. 2 cols - 1, stored at index position + 1
+    height = np.empty(n_pos, np.float64)  # the parabolas' heights (squared half-cells) by position
+    apex = np.empty(n_pos, np.int64)  # the lower envelope: its parabolas' positions, left to right
+    bound = np.empty(n_pos + 1, np.float64)  # where each of them starts to be the lowest
     out = np.empty((rows, cols), np.int64)
     for r in range(rows):
         for c in range(cols):
-            s = float(a[r, c] * a[r, c])
-            f[2 * c + 1] = s  # the square's centre
-            if c == 0 or s < f[2 * c]:
-                f[2 * c] = s  # its left edge, shared with the square before
-            f[2 * c + 2] = s  # its right edge (the next square may lower it)
-        k = 0
-        v[0] = 0
-        z[0] = -math.inf
-        z[1] = math.inf
-        for q in range(1, n):
-            p = v[k]
-            x = ((f[q] + q * q) - (f[p] + p * p)) / (2.0 * (q - p))
-            while x <= z[k]:  # z[0] = -inf stops it
-                k -= 1
-                p = v[k]
-                x = ((f[q] + q * q) - (f[p] + p * p)) / (2.0 * (q - p))
-            k += 1
-            v[k] = q
-            z[k] = x
-            z[k + 1] = math.inf
-        k = 0
+            sq = float(column_dist[r, c] * column_dist[r, c])
+            height[2 * c + 1] = sq  # the square's centre
+            if c == 0 or sq < height[2 * c]:
+                height[2 * c] = sq  # its left edge, shared with the square before
+            height[2 * c + 2] = sq  # its right edge (the next square may lower it)
+        piece = 0
+        apex[0] = 0
+        bound[0] = -math.inf
+        bound[1] = math.inf
+        for pos in range(1, n_pos):
+            apex_pos = apex[piece]
+            # where the parabola at pos crosses the envelope's last one
+            cross = (((height[pos] + pos * pos) - (height[apex_pos] + apex_pos * apex_pos))
+                     / (2.0 * (pos - apex_pos)))
+            while cross <= bound[piece]:  # bound[0] = -inf stops it
+                piece -= 1
+                apex_pos = apex[piece]
+                cross = (((height[pos] + pos * pos) - (height[apex_pos] + apex_pos * apex_pos))
+                         / (2.0 * (pos - apex_pos)))
+            piece += 1
+            apex[piece] = pos
+            bound[piece] = cross
+            bound[piece + 1] = math.inf
+        piece = 0
         for c in range(cols):
-            q = 2 * c + 1
-            while z[k + 1] < q:
-                k += 1
-            p = v[k]
-            out[r, c] = (q - p) * (q - p) + int(f[p])
+            pos = 2 * c + 1
+            while bound[piece + 1] < pos:
+                piece += 1
+            apex_pos = apex[piece]
+            out[r, c] = (pos - apex_pos) * (pos - apex_pos) + int(height[apex_pos])
     return out

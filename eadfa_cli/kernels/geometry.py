@@ -2,7 +2,9 @@
 
 ``occ`` is uint8 (rows, cols), row 0 at the bottom; cell (c, r) covers
 ``[ox + c*res, ox + (c+1)*res) x [oy + r*res, oy + (r+1)*res)``. Outside the grid counts as
-occupied, so the map border is a wall at distance ``min(x-ox, X1-x, y-oy, Y1-y)``.
+occupied, so the map border is a wall at distance ``min(x-ox, X1-x, y-oy, Y1-y)``. ``field`` is
+the clearance field (``maps.clearance_field``). Coordinates, distances and thresholds are in
+metres; boxes are (x0, y0) - (x1, y1), x0 <= x1, y0 <= y1.
 """
 
 import math
@@ -12,6 +14,7 @@ from ._jit import njit
 
 @njit
 def point_box_dist(px, py, x0, y0, x1, y1):
+    """Distance from point p to the closed box (0 inside)."""
     dx = max(x0 - px, 0.0, px - x1)
     dy = max(y0 - py, 0.0, py - y1)
     return math.sqrt(dx * dx + dy * dy)
@@ -19,6 +22,7 @@ def point_box_dist(px, py, x0, y0, x1, y1):
 
 @njit
 def point_segment_dist(px, py, ax, ay, bx, by):
+    """Distance from point p to segment a-b (a = b: to the point)."""
     vx = bx - ax
     vy = by - ay
     den = vx * vx + vy * vy
@@ -33,7 +37,7 @@ def point_segment_dist(px, py, ax, ay, bx, by):
 
 @njit
 def segment_hits_box(ax, ay, bx, by, x0, y0, x1, y1):
-    """Liang-Barsky: does segment a-b meet the closed box?"""
+    """Does segment a-b meet the closed box? Liang-Barsky clipping (p, q are its p_k, q_k)."""
     t0 = 0.0
     t1 = 1.0
     dx = bx - ax
@@ -79,9 +83,9 @@ def segment_box_dist(ax, ay, bx, by, x0, y0, x1, y1):
 
 
 @njit
-def border_dist(px, py, ox, oy, wx, wy):
+def border_dist(px, py, ox, oy, width, height):
     """Distance from a point to the outside of the map rectangle (0 when outside)."""
-    d = min(px - ox, ox + wx - px, py - oy, oy + wy - py)
+    d = min(px - ox, ox + width - px, py - oy, oy + height - py)
     return max(d, 0.0)
 
 
@@ -147,6 +151,7 @@ def segment_clearance(occ, res, ox, oy, ax, ay, bx, by, cap, stop_below):
 
 @njit
 def point_clearance(occ, res, ox, oy, px, py, cap):
+    """Distance from point p to the nearest occupied square or the border, capped at ``cap``."""
     return segment_clearance(occ, res, ox, oy, px, py, px, py, cap, -1.0)
 
 
@@ -164,7 +169,7 @@ def segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th):
     step = 0.5 * res
     n = max(1, int(math.ceil(length / step)))
     half = 0.5 * length / n
-    ok = True
+    bound_holds = True
     for k in range(n + 1):
         t = k / n
         px = ax + t * (bx - ax)
@@ -175,11 +180,11 @@ def segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th):
             return False
         cx = ox + (c + 0.5) * res
         cy = oy + (r + 0.5) * res
-        lb = field[r, c] - math.hypot(px - cx, py - cy) - half
-        if lb < d_th - tol:
-            ok = False
+        bound = field[r, c] - math.hypot(px - cx, py - cy) - half
+        if bound < d_th - tol:
+            bound_holds = False
             break
-    if ok:
+    if bound_holds:
         return True
     return segment_clearance(occ, res, ox, oy, ax, ay, bx, by, d_th + 1.0, d_th - tol) >= d_th - tol
 
