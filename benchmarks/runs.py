@@ -111,7 +111,7 @@ def run(quick: bool, out: dict) -> list[Table]:
     table = Table("Whole runs: simulated seconds per wall second (simulate() incl. global plan; numba warm)", cols)
     for name in names:
         for planner in planners:
-            scn, _raw, grid, _ = load_world(name, [], {"planner": planner})
+            scn, _raw, grid = load_world(name, [], {"planner": planner})
             assert scn.planner == planner
             f = _measure(scn, grid, runs)
             m = f["result"].metrics
@@ -127,7 +127,7 @@ def run(quick: bool, out: dict) -> list[Table]:
             })
     profiles = {}
     for planner in planners[:1] if quick else planners:
-        scn, _raw, grid, _ = load_world(PROFILED, [], {"planner": planner})
+        scn, _raw, grid = load_world(PROFILED, [], {"planner": planner})
         profiles[planner] = _profile(scn, grid)
     out["profiles_30x30_s2"] = profiles
     prof_cols = [("planner", "planner", "s"), ("function", "function (top 10 by own time)", "s"),

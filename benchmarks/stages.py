@@ -15,7 +15,7 @@ import json, time
 t0 = time.perf_counter()
 from eadfa_cli.world import load_world
 from eadfa_cli.global_planner import plan
-scn, raw, grid, _ = load_world("paper-20x20-s1", [], {})
+scn, raw, grid = load_world("paper-20x20-s1", [], {})
 t1 = time.perf_counter()
 plan(grid, scn.start, scn.goal, scn.global_planner, scn.robot)
 t2 = time.perf_counter()
@@ -36,7 +36,7 @@ def worlds(quick: bool):
         yield (p.name, grid, grid.cell_centre(p.start[1], p.start[0]),
                grid.cell_centre(p.goal[1], p.goal[0]))
     for name in PAPER[:1] if quick else PAPER:
-        scn, _raw, grid, _ = load_world(name, [], {})
+        scn, _raw, grid = load_world(name, [], {})
         yield name, grid, tuple(scn.start), tuple(scn.goal)
 
 

@@ -11,7 +11,8 @@ import numpy as np
 from pydantic import ValidationError
 
 from . import __version__, registry
-from .config import GlobalPlannerConfig, RobotConfig, Scenario, config_hash
+from .config import GlobalPlannerConfig, MapConfig, RobotConfig, Scenario, config_hash
+from .costmap import Costmap, configuration_space
 from .errors import ConfigError, GoalInvalid, NoPathFound, PluginError, StartInvalid
 from .loading import load_scenario
 from .plugin_api import GlobalOptimizer, OptimiseContext
@@ -64,10 +65,19 @@ def check_endpoint(grid: Grid, point, what: str) -> tuple[int, int]:
         raise err(f"{what} ({x:g}, {y:g}) is outside the map "
                   f"(x {ox:g}..{ox + grid.width_m:g} m, y {oy:g}..{oy + grid.height_m:g} m)")
     if grid.occ[r, c]:
-        infl = grid.meta.get("inflation_radius")
-        why = f" (after inflation by {infl:g} m)" if infl else ""
-        raise err(f"{what} ({x:g}, {y:g}) lies in blocked cell (col {c}, row {r}){why}")
+        raise err(f"{what} ({x:g}, {y:g}) lies in blocked cell (col {c}, row {r})")
     return c, r
+
+
+def check_fit(grid: Grid, point, what: str, inscribed: float) -> None:
+    """The robot's inscribed disc must fit at ``point`` (the exact clearance, SPEC §1)."""
+    from .costmap import fits
+
+    clearance = fits(grid, point, inscribed)
+    if clearance < inscribed:
+        err = StartInvalid if what == "start" else GoalInvalid
+        raise err(f"the robot (inscribed radius {inscribed:g} m) does not fit at {what} "
+                  f"({float(point[0]):g}, {float(point[1]):g}): the nearest obstacle is {clearance:.3g} m away")
 
 
 def path_stats(points: np.ndarray, grid: Grid, field: np.ndarray, time_s: float) -> PathStats:
@@ -113,16 +123,29 @@ def warm_kernels() -> None:
     _WARM = True
 
 
-def astar_points(grid: Grid, start, goal) -> tuple[np.ndarray, int, float]:
-    """Cell-centre polyline from A*, with Start and Target as given. Returns (points, expansions, s)."""
+def astar_points(grid: Grid, start, goal, costmap: Costmap | None = None) -> tuple[np.ndarray, int, float]:
+    """Cell-centre polyline from A*, with Start and Target as given. Returns (points, expansions, s).
+
+    With a ``costmap`` A* plans in the robot's configuration space: its lethal cells are
+    impassable (but for the start's and the goal's own cells, where the robot fits: checked
+    first) and its costs are paid on top of a move's length."""
     from .kernels.astar import astar_grid
 
     sc, sr = check_endpoint(grid, start, "start")
     gc, gr = check_endpoint(grid, goal, "goal")
     cols = grid.occ.shape[1]
+    occ, cost = grid.occ, None
+    if costmap is not None:
+        check_fit(grid, start, "start", costmap.inscribed)
+        check_fit(grid, goal, "goal", costmap.inscribed)
+        occ = costmap.lethal
+        if occ[sr, sc] or occ[gr, gc]:  # the robot fits at the point, though not at its cell's centre
+            occ = occ.copy()
+            occ[sr, sc] = occ[gr, gc] = 0
+        cost = costmap.cost
     warm_kernels()
     t0 = time.perf_counter()
-    cells, _cost, expansions = astar_grid(grid.occ, sr * cols + sc, gr * cols + gc)
+    cells, _cost, expansions = astar_grid(occ, sr * cols + sc, gr * cols + gc, cost=cost)
     elapsed = time.perf_counter() - t0
     if len(cells) == 0:
         raise NoPathFound(f"no path from ({start[0]:g}, {start[1]:g}) to ({goal[0]:g}, {goal[1]:g}) "
@@ -137,11 +160,15 @@ def astar_points(grid: Grid, start, goal) -> tuple[np.ndarray, int, float]:
 
 
 def plan(grid: Grid, start, goal, cfg: GlobalPlannerConfig | None = None, robot: RobotConfig | None = None,
-         optimizers: list[str] | None = None, field: np.ndarray | None = None) -> PlanResult:
-    """Plan Start -> Target (world coordinates, m): A*, then each optimiser of the chain, every
-    stage timed. ``cfg``/``robot`` left out: those of ``configs/default.toml``. ``optimizers``
-    replaces ``cfg.optimizers`` (instance or plugin names); ``field``: the grid's clearance field,
-    if already computed."""
+         optimizers: list[str] | None = None, field: np.ndarray | None = None,
+         map_cfg: MapConfig | None = None) -> PlanResult:
+    """Plan Start -> Target (world coordinates, m): A* in the robot's configuration space
+    (``costmap.py``: cells within its inscribed radius of an obstacle are lethal; ``map_cfg``'s
+    ``inflation_radius`` and ``cost_scaling_factor`` add the cost layer), then each optimiser of
+    the chain, every stage timed. ``cfg``/``robot`` left out: those of ``configs/default.toml``.
+    ``optimizers`` replaces ``cfg.optimizers`` (instance or plugin names); ``field``: the grid's
+    clearance field, if already computed."""
+    from .footprint import footprint_of
     from .maps import clearance_field
 
     if cfg is None or robot is None:
@@ -151,9 +178,13 @@ def plan(grid: Grid, start, goal, cfg: GlobalPlannerConfig | None = None, robot:
     chain = build_chain(cfg, optimizers)
     start = (float(start[0]), float(start[1]))
     goal = (float(goal[0]), float(goal[1]))
-    pts, expansions, t_astar = astar_points(grid, start, goal)
     if field is None:
         field = clearance_field(grid)
+    footprint = footprint_of(robot)
+    costmap = configuration_space(grid, field, footprint.inscribed,
+                                  map_cfg.inflation_radius if map_cfg is not None else 0.0,
+                                  map_cfg.cost_scaling_factor if map_cfg is not None else 3.0, cfg.cost_weight)
+    pts, expansions, t_astar = astar_points(grid, start, goal, costmap)
     a_stats = None  # the A* path's statistics, needed first only by the "min" d_th rule
     if cfg.threshold == "d_safe":
         d_th = robot.safety_distance
@@ -179,7 +210,8 @@ def plan(grid: Grid, start, goal, cfg: GlobalPlannerConfig | None = None, robot:
     stages = [Stage("A*", "astar", a_pts, a_stats)]
     for link, pts, elapsed in done:
         stages.append(Stage(link.name, link.plugin, pts, path_stats(pts, grid, field, elapsed)))
-    return PlanResult(start=start, goal=goal, stages=tuple(stages), d_th=d_th, expansions=expansions)
+    return PlanResult(start=start, goal=goal, stages=tuple(stages), d_th=d_th, expansions=expansions,
+                      costmap=costmap, footprint=footprint)
 
 
 def stage_rows(result: PlanResult) -> list[dict]:
@@ -210,6 +242,8 @@ def plan_document(result: PlanResult, scn: Scenario, grid: Grid) -> dict:
         "scenario": scn.name,
         "map": {"file": grid.source, "cols": grid.shape[1], "rows": grid.shape[0], "resolution": grid.res,
                 "origin": list(grid.origin), **{k: v for k, v in grid.meta.items() if k != "image"}},
+        "robot": {"model": scn.robot.model, "footprint": result.footprint.as_dict() if result.footprint else None},
+        "costmap": result.costmap.describe() if result.costmap else None,
         "start": list(result.start),
         "goal": list(result.goal),
         "d_th": result.d_th,

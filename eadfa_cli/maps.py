@@ -1,4 +1,4 @@
-"""Map loaders, inflation and the clearance field.
+"""Map loaders and the clearance field.
 
 Formats (SPEC §1 frames: the files list the top row first; the loaders flip so row 0 is the bottom):
   text      ``#``/``1`` blocked, ``.``/``0`` free, one row per line
@@ -294,7 +294,7 @@ def load_map(path: str | os.PathLike, fmt: str = "auto", *, res: float | None = 
 
 
 # ---------------------------------------------------------------------------------------------
-# clearance field and inflation
+# the clearance field
 
 
 def clearance_field(grid: Grid) -> np.ndarray:
@@ -310,12 +310,3 @@ def clearance_field(grid: Grid) -> np.ndarray:
     k = square_distance_sq(occ)[1:-1, 1:-1]
     return np.ascontiguousarray(np.sqrt(k.astype(np.float64)) * (0.5 * grid.res))
 
-
-def inflate(grid: Grid, radius: float) -> Grid:
-    """Block every cell whose centre lies closer than ``radius`` (m) to an obstacle square or the border."""
-    if radius <= 0:
-        return grid
-    field = clearance_field(grid)
-    occ = ((grid.occ != 0) | (field < radius)).astype(np.uint8)
-    meta = {**grid.meta, "inflation_radius": radius}
-    return Grid(occ=occ, res=grid.res, origin=grid.origin, source=grid.source, meta=meta)

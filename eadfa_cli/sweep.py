@@ -143,7 +143,7 @@ def execute(spec: RunSpec) -> dict:
             if len(_WORLD_CACHE) > 32:
                 _WORLD_CACHE.clear()
             _WORLD_CACHE[key] = load_world(spec.cell.scenario, list(spec.overrides), {})
-        scn, _, grid, _ = _WORLD_CACHE[key]
+        scn, _, grid = _WORLD_CACHE[key]
         m = simulate(scn, grid, seed=spec.seed).metrics.as_dict()
         rec = {"run_id": spec.run_id, "cell_id": spec.cell.cell_id, **spec.cell.key, "seed": spec.seed,
                "config_hash": config_hash(scn), "version": __version__, "error": None, **m}

@@ -78,6 +78,8 @@ class PlanResult:
     stages: tuple[Stage, ...]
     d_th: float  # clearance threshold the optimisers kept, m
     expansions: int  # A* node expansions
+    costmap: Any = None  # the configuration space A* planned in (costmap.Costmap)
+    footprint: Any = None  # the robot's footprint.Footprint
 
     @property
     def final(self) -> Stage:

@@ -1,5 +1,6 @@
-"""A scenario and its map, ready to plan on: the resolved config, the map as loaded and the map the
-planners use (with ``map.inflation_radius`` applied), plugins discovered."""
+"""A scenario and its map, ready to plan on: the resolved config and the map, plugins discovered.
+(The planners' configuration space is derived from the map by ``global_planner.plan``; the map
+itself is what gaps and contacts are measured against.)"""
 
 from __future__ import annotations
 
@@ -9,15 +10,14 @@ from typing import Any, NamedTuple
 from . import registry
 from .config import Scenario
 from .loading import load_scenario, resolve_map_path
-from .maps import inflate, load_map
+from .maps import load_map
 from .types import Grid
 
 
 class World(NamedTuple):
     scenario: Scenario
     raw: dict[str, Any]  # the merged config before validation, with _base_dir, _source, _sources
-    grid: Grid  # inflated by map.inflation_radius: what A* and the DWA plan on
-    loaded: Grid  # the map as read from its file (drawn under the plots)
+    grid: Grid  # the map as read from its file
 
 
 def load_world(scenario: str | None = None, overrides: list[str] | tuple[str, ...] = (),
@@ -26,13 +26,11 @@ def load_world(scenario: str | None = None, overrides: list[str] | tuple[str, ..
     ``overrides`` must name a map), import its plugin modules, and load its map."""
     scn, raw = load_scenario(scenario, overrides, extra)
     registry.discover(scn.plugins.modules)
-    grid, loaded = load_grids(scn, resolve_map_path(scn, raw["_base_dir"]))
-    return World(scn, raw, grid, loaded)
+    return World(scn, raw, load_grid(scn, resolve_map_path(scn, raw["_base_dir"])))
 
 
-def load_grids(scn: Scenario, path: str | Path) -> tuple[Grid, Grid]:
-    """(Grid with inflation applied, Grid as loaded) for the scenario's map settings."""
+def load_grid(scn: Scenario, path: str | Path) -> Grid:
+    """The scenario's map, read with its map settings."""
     m = scn.map
-    loaded = load_map(path, m.format, res=m.resolution, origin=m.origin, unknown_blocked=m.unknown_as_blocked,
-                      image_threshold=m.image_threshold, max_cells=m.max_cells)
-    return inflate(loaded, m.inflation_radius), loaded
+    return load_map(path, m.format, res=m.resolution, origin=m.origin, unknown_blocked=m.unknown_as_blocked,
+                    image_threshold=m.image_threshold, max_cells=m.max_cells)

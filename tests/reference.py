@@ -26,8 +26,9 @@ def octile(r, c, gr, gc):
     return SQRT2 * min(dx, dy) + abs(dx - dy)
 
 
-def astar(occ, start, goal):
-    """(path cells as (row, col), cost, expansions); ties: smaller f, smaller h, smaller index."""
+def astar(occ, start, goal, cost=None):
+    """(path cells as (row, col), cost, expansions); ties: smaller f, smaller h, smaller index.
+    ``cost[r][c]`` (optional): a move into (r, c) costs its length * (1 + cost[r][c])."""
     cols = len(occ[0])
     sr, sc = start
     gr, gc = goal
@@ -54,6 +55,8 @@ def astar(occ, start, goal):
             nb = (nr, nc)
             if nb in closed:
                 continue
+            if cost is not None:
+                step *= 1.0 + cost[nr][nc]
             ng = g[node] + step
             if ng < g.get(nb, math.inf):
                 g[nb] = ng

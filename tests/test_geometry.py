@@ -10,7 +10,7 @@ import reference as ref
 from conftest import random_occ
 
 from eadfa_cli.kernels import geometry as geo
-from eadfa_cli.maps import clearance_field, inflate
+from eadfa_cli.maps import clearance_field
 from eadfa_cli.types import Grid
 
 
@@ -99,18 +99,6 @@ def test_field_values_on_a_known_layout():
     assert f[2, 3] == pytest.approx(0.5)  # orthogonal neighbour: half a cell to the square
     assert f[3, 3] == pytest.approx(np.hypot(0.5, 0.5))  # diagonal: to the corner
     assert f[0, 0] == pytest.approx(0.5)  # the border is a wall
-
-
-def test_inflation_blocks_cells_within_radius():
-    occ = np.zeros((9, 9), np.uint8)
-    occ[4, 4] = 1
-    g = inflate(Grid(occ=occ, res=1.0), 1.2)
-    # centres within 1.2 m of the square (or the border) are blocked, others free
-    f = clearance_field(Grid(occ=occ, res=1.0))
-    assert np.array_equal(g.occ.astype(bool), (occ != 0) | (f < 1.2))
-    assert g.occ[4, 5] == 1 and g.occ[5, 5] == 1  # 0.5 m and 0.71 m from the square
-    assert g.occ[4, 6] == 0  # 1.5 m away
-    assert g.occ[0, 4] == 1 and g.occ[1, 4] == 0  # border: 0.5 m vs 1.5 m
 
 
 def py_path_shape(points, grid, field):

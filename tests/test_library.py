@@ -69,8 +69,8 @@ def test_plan_without_cfg_runs_the_default_chain_and_robot():
 
 def test_load_world_is_a_named_tuple_and_load_scenario_takes_a_dict():
     world = eadfa_cli.load_world("paper-20x20-s1")
-    scn, raw, grid, loaded = world
-    assert (world.scenario, world.raw, world.grid, world.loaded) == (scn, raw, grid, loaded)
+    scn, raw, grid = world
+    assert (world.scenario, world.raw, world.grid) == (scn, raw, grid)
     assert world.grid.shape == (20, 20) and scn.start == (1.5, 2.5)
     scn, _ = eadfa_cli.load_scenario(extra={"planner": "dwa", "robot": {"radius": 0.3}})
     assert scn.local_planner.guidance == "target" and scn.robot.radius == 0.3

@@ -13,7 +13,7 @@ PAPER = ["paper-20x20-s1", "paper-20x20-s2", "paper-30x30-s1", "paper-30x30-s2"]
 
 
 def metrics(name, planner):
-    scn, _, grid, _ = load_world(name, [f'planner="{planner}"', "obstacles=[]"], {})
+    scn, _, grid = load_world(name, [f'planner="{planner}"', "obstacles=[]"], {})
     return simulate(scn, grid).metrics
 
 
@@ -38,7 +38,7 @@ def test_dwa_reaches_20x20_s2_on_a_path_at_least_10_percent_longer():
 # --- the complete scenarios, moving obstacles included (issue 3's single-run acceptance) ---
 
 def full(name, planner, seed=None, *sets):
-    scn, _, grid, _ = load_world(name, [f'planner="{planner}"', *sets], {})
+    scn, _, grid = load_world(name, [f'planner="{planner}"', *sets], {})
     return simulate(scn, grid, seed=seed).metrics
 
 

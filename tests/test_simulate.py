@@ -15,7 +15,7 @@ SCEN = "paper-20x20-s2"
 
 
 def run(name=SCEN, *sets, seed=None):
-    scn, _, grid, _ = load_world(name, list(sets), {})
+    scn, _, grid = load_world(name, list(sets), {})
     return scn, grid, simulate(scn, grid, seed=seed)
 
 

@@ -220,7 +220,7 @@ def _twin_config(lp: LocalPlanner):
 def test_kernels_match_the_readable_twin_on_random_steps(sets):
     from eadfa_cli.world import load_world
 
-    scn, _, grid, _ = load_world("paper-20x20-s2", [], {})
+    scn, _, grid = load_world("paper-20x20-s2", [], {})
     lp = LocalPlanner(LocalPlannerConfig(**{**scn.local_planner.model_dump(), **sets}), scn.robot, grid)
     cfg = _twin_config(lp)
     occ = grid.occ.tolist()

@@ -99,7 +99,7 @@ def _run_plan(scenario, map_file, start, goal, optimizers, overrides, as_json, p
         extra["goal"] = goal
     if plot is not None:
         check_output_path(plot, "--plot")
-    scn, _raw, grid, loaded = load_world(scenario, overrides, extra)
+    scn, _raw, grid = load_world(scenario, overrides, extra)
     from ..errors import ConfigError
     from ..global_planner import plan as run_planner
     from ..global_planner import plan_document, stage_rows
@@ -112,11 +112,11 @@ def _run_plan(scenario, map_file, start, goal, optimizers, overrides, as_json, p
         chain = [s.strip() for s in optimizers.split(",") if s.strip()]
         if not chain:
             raise ConfigError("empty optimiser chain (use 'none' for A* only)", source="--optimizers")
-    result = run_planner(grid, scn.start, scn.goal, scn.global_planner, scn.robot, chain)
+    result = run_planner(grid, scn.start, scn.goal, scn.global_planner, scn.robot, chain, map_cfg=scn.map)
     if plot is not None:
         from ..render.plot import plot_plan
 
-        plot_plan(grid, result, plot, title=scn.name, loaded=loaded)
+        plot_plan(grid, result, plot, title=scn.name)
     if as_json:
         print(json.dumps(plan_document(result, scn, grid)))
         return 0

@@ -34,7 +34,7 @@ def render(
     from ..errors import ConfigError
     from ..io import check_output_path
     from ..results import load_run
-    from ..world import load_grids
+    from ..world import load_grid
 
     for opt, val in (("--gif", gif), ("--plot", plot)):
         if val is not None:
@@ -43,11 +43,11 @@ def render(
         raise ConfigError("nothing to do: give --gif, --plot or --step")
     rec = load_run(record)
     scn = Scenario.model_validate(rec["config"])
-    grid, loaded = load_grids(scn, rec["map_file"])
+    grid = load_grid(scn, rec["map_file"])
     if plot:
         from ..render.run import plot_run
 
-        plot_run(rec, grid, plot, loaded=loaded)
+        plot_run(rec, grid, plot)
     if gif:
         from ..render.run import write_gif
 

@@ -76,7 +76,7 @@ def simulate(
         extra["goal"] = _point(goal, "goal")
     if scenario is None and not map_file:
         scenario = DEFAULT_SCENARIO
-    scn, _raw, grid, loaded = load_world(scenario, overrides, extra)
+    scn, _raw, grid = load_world(scenario, overrides, extra)
     for what in ("start", "goal"):
         if getattr(scn, what) is None:
             raise ConfigError(f"{what} is not set (give --{what} X,Y or a scenario that sets it)")
@@ -97,7 +97,7 @@ def simulate(
     if plot:
         from ..render.run import plot_run
 
-        plot_run(drawn, grid, plot, loaded=loaded)
+        plot_run(drawn, grid, plot)
     if gif:
         from ..render.run import write_gif
 

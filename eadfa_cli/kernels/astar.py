@@ -2,7 +2,9 @@
 
 Ties: the open list yields the smallest (f, h, node index), compared as float64 (smaller h = the
 deeper node), exactly like the plain-Python twin ``tests/reference.py``. Costs are in cells
-(1 and sqrt 2); the caller multiplies by the resolution.
+(1 and sqrt 2); the caller multiplies by the resolution. With a traversal cost per cell
+(``cost``, >= 0; an empty array: none) a move into cell n costs its length * (1 + cost[n]), so the
+octile heuristic stays admissible and consistent.
 
 ``astar_grid`` (plain Python) picks the kernel and lends it a per-thread workspace kept between
 queries (``_workspace``); its results depend on the arguments only. ``_astar_packed`` (rows, cols
@@ -44,10 +46,13 @@ def _sift_up(heap, pos, slot, k1, k2, cell, idx_mask):
 
 
 @njit
-def _search(state, g, pos, heap, width, goal_row, goal_col, goal_cell):
+def _search(state, g, pos, heap, width, goal_row, goal_col, goal_cell, cost):
     """The main loop of ``_astar_packed`` on its padded workspace (start already in heap[0:2]);
     ``width`` is the padded row length, ``goal_row``, ``goal_col`` the goal's padded row and column,
-    ``goal_cell`` its padded index. Returns (found, expansions)."""
+    ``goal_cell`` its padded index, ``cost`` the cells' traversal costs (unpadded, row-major; empty:
+    none). Returns (found, expansions)."""
+    has_cost = cost.shape[0] > 0
+    cols = width - 2
     sqrt2 = math.sqrt(2.0)
     idx_mask = np.uint64((1 << 25) - 1)
     h_mask = ~idx_mask
@@ -168,10 +173,10 @@ def _search(state, g, pos, heap, width, goal_row, goal_col, goal_cell):
             move = lowest_bit[allowed]
             allowed &= allowed - 1
             neighbour = cell + move_offsets[move]
-            if move >= 4:
-                g_new = g_cell + sqrt2
-            else:
-                g_new = g_cell + 1.0
+            step = sqrt2 if move >= 4 else 1.0
+            if has_cost:
+                step *= 1.0 + cost[(row - 1 + move_dr[move]) * cols + col - 1 + move_dc[move]]
+            g_new = g_cell + step
             fresh = (state[neighbour] & 4) == 0
             if not fresh:
                 if not g_new < g[neighbour]:
@@ -209,7 +214,7 @@ def _search(state, g, pos, heap, width, goal_row, goal_col, goal_cell):
 
 
 @njit
-def _astar_packed(occ, start, goal, state, g, pos, heap):
+def _astar_packed(occ, start, goal, state, g, pos, heap, cost):
     """The search of ``astar_grid`` for rows, cols <= 4096 on a workspace of n >= (rows+2)*(cols+2)
     cells: ``state`` uint8[n], ``g`` float64[n], ``pos`` int32[n], ``heap`` uint64[2n]; their
     contents on entry do not matter. Returns (path, cost, expansions).
@@ -249,7 +254,7 @@ def _astar_packed(occ, start, goal, state, g, pos, heap):
     heap[0] = bits_u[0]
     heap[1] = (bits_u[0] & ~idx_mask) | np.uint64(start_cell)
     pos[start_cell] = 0
-    found, expansions = _search(state, g, pos, heap, width, goal_row + 1, goal_col + 1, goal_cell)
+    found, expansions = _search(state, g, pos, heap, width, goal_row + 1, goal_col + 1, goal_cell, cost)
     if not found:
         return np.empty(0, np.int64), np.inf, expansions
     move_offsets = (1, width, -1, -width, width + 1, width - 1, -width - 1, -width + 1)
@@ -278,8 +283,9 @@ def _less(f_a, h_a, node_a, f_b, h_b, node_b):
 
 
 @njit
-def _astar_general(occ, start, goal):
+def _astar_general(occ, start, goal, cost):
     """The same search for any map size: (f, h, node) in three heap arrays, fresh arrays per call."""
+    has_cost = cost.shape[0] > 0
     rows, cols = occ.shape
     n_cells = rows * cols
     sqrt2 = math.sqrt(2.0)
@@ -363,6 +369,8 @@ def _astar_general(occ, start, goal):
             neighbour = nb_row * cols + nb_col
             if closed[neighbour]:
                 continue
+            if has_cost:
+                step *= 1.0 + cost[neighbour]
             g_new = g_node + step
             if g_new < g[neighbour]:
                 g[neighbour] = g_new
@@ -439,11 +447,13 @@ def _workspace(n_padded: int) -> _Workspace:
     return workspace
 
 
-def astar_grid(occ, start, goal, packed=None):
-    """A* from cell index ``start`` to ``goal`` (index = row*cols + col) on uint8 ``occ``.
+def astar_grid(occ, start, goal, packed=None, cost=None):
+    """A* from cell index ``start`` to ``goal`` (index = row*cols + col) on uint8 ``occ``, with
+    ``cost`` (float64, one per cell, >= 0; None: none) the cells' traversal costs.
 
     Returns (path, cost, expansions): ``path`` the cell indices Start..Target (empty when the
-    goal is unreachable), ``cost`` in cells, ``expansions`` the number of nodes closed.
+    goal is unreachable), ``cost`` in cells (the traversal costs included), ``expansions`` the
+    number of nodes closed.
     ``packed`` (for tests) picks the kernel: True = ``_astar_packed``, False = ``_astar_general``;
     None = packed whenever rows, cols <= 4096. Both give identical results.
     """
@@ -460,10 +470,16 @@ def astar_grid(occ, start, goal, packed=None):
         packed = fits
     elif packed and not fits:
         raise ValueError(f"the packed kernel needs rows, cols <= {MAX_PACKED_SIDE}, got {rows}x{cols}")
+    cost = _NO_COST if cost is None else np.ascontiguousarray(cost, dtype=np.float64).reshape(-1)
+    if cost.shape[0] not in (0, occ.size):
+        raise ValueError(f"cost has {cost.shape[0]} values, the grid {occ.size} cells")
     if packed:
         workspace = _workspace((rows + 2) * (cols + 2))
-        path, cost, expansions = _astar_packed(occ, start, goal, workspace.state, workspace.g, workspace.pos,
-                                               workspace.heap)
+        path, total, expansions = _astar_packed(occ, start, goal, workspace.state, workspace.g, workspace.pos,
+                                                workspace.heap, cost)
     else:
-        path, cost, expansions = _astar_general(occ, start, goal)
-    return path, float(cost), int(expansions)
+        path, total, expansions = _astar_general(occ, start, goal, cost)
+    return path, float(total), int(expansions)
+
+
+_NO_COST = np.zeros(0)

@@ -46,11 +46,11 @@ def explain_step(record: dict, scn, grid, k: int):
     return lp.explain(step_state(record, k), goal, tuple(scn.goal), dyn, (float(s["rho_x"][k]), float(s["rho_y"][k])))
 
 
-def plot_run(record: dict, grid, path, loaded=None) -> None:
+def plot_run(record: dict, grid, path) -> None:
     """Trajectory over the map and the linear-velocity curve (the paper's Figures 8, 23, 25)."""
     import matplotlib.pyplot as plt
 
-    fig, ax = _figure(grid, loaded)
+    fig, ax = _figure(grid)
     s = record["steps"]
     for i, gp in enumerate(record["global_paths"]):
         ax.plot(gp[:, 0], gp[:, 1], "--", color=_STAGE_STYLE[3 if i == 0 else 4][0], lw=1.2,
@@ -89,7 +89,7 @@ def write_gif(record: dict, scn, grid, path, stride: int = 5, fps: float = 10.0,
     step's candidate rollouts, time and speed. Returns the number of frames."""
     import imageio.v3 as iio
     import matplotlib.pyplot as plt
-    from matplotlib.patches import Circle, Rectangle
+    from matplotlib.patches import Circle, Polygon, Rectangle
 
     from ..local_planner import LocalPlanner
 
@@ -106,7 +106,11 @@ def write_gif(record: dict, scn, grid, path, stride: int = 5, fps: float = 10.0,
     trail, = ax.plot([], [], "-", color="#1f77b4", lw=1.8)
     cand_lines = [ax.plot([], [], "-", color="#2ca02c", lw=0.5, alpha=0.5)[0] for _ in range(120)]
     chosen_line, = ax.plot([], [], "-", color="#9467bd", lw=1.5)
-    robot = Circle((0, 0), scn.robot.radius, fc="#1f77b4", ec="k", alpha=0.6)
+    lp = LocalPlanner(scn.local_planner, scn.robot, grid)
+    fp = lp.footprint
+    reach = fp.circumscribed
+    robot = (Circle((0, 0), reach, fc="#1f77b4", ec="k", alpha=0.6) if fp.is_disc else
+             Polygon(fp.vertices, closed=True, fc="#1f77b4", ec="k", alpha=0.6))
     ax.add_patch(robot)
     head, = ax.plot([], [], "-", color="k", lw=1.5)
     sizes = record["obstacle_sizes"]
@@ -119,7 +123,6 @@ def write_gif(record: dict, scn, grid, path, stride: int = 5, fps: float = 10.0,
     text = ax.text(0.01, 0.99, "", transform=ax.transAxes, va="top", fontsize=9,
                    bbox={"fc": "white", "alpha": 0.8, "lw": 0})
     fig.tight_layout()
-    lp = LocalPlanner(scn.local_planner, scn.robot, grid)
     moving = recorded_obstacles(record, scn)
     obs = record["obstacles"]
     frames = []
@@ -134,8 +137,13 @@ def write_gif(record: dict, scn, grid, path, stride: int = 5, fps: float = 10.0,
         for k in frames_idx:
             x, y, th, v, w = step_state(record, k)
             trail.set_data(s["x"][: k + 1], s["y"][: k + 1])
-            robot.center = (x, y)
-            head.set_data([x, x + scn.robot.radius * math.cos(th)], [y, y + scn.robot.radius * math.sin(th)])
+            if fp.is_disc:
+                robot.center = (x, y)
+            else:
+                c, sn = math.cos(th), math.sin(th)
+                robot.set_xy(np.column_stack([x + fp.vertices[:, 0] * c - fp.vertices[:, 1] * sn,
+                                              y + fp.vertices[:, 0] * sn + fp.vertices[:, 1] * c]))
+            head.set_data([x, x + reach * math.cos(th)], [y, y + reach * math.sin(th)])
             for j, p in enumerate(obs_patches):
                 p.set_xy((obs[k, j, 0] - sizes[j] / 2, obs[k, j, 1] - sizes[j] / 2))
             traj = lp.rollouts((x, y, th, v, w), moving.states(float(s["t"][k])), want_traj=True)[1]

@@ -55,7 +55,7 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
     t_wall0 = time.perf_counter()
     if field_ is None:
         field_ = clearance_field(grid)
-    result = plan(grid, scn.start, scn.goal, scn.global_planner, robot, field=field_)
+    result = plan(grid, scn.start, scn.goal, scn.global_planner, robot, field=field_, map_cfg=scn.map)
     target = (float(scn.goal[0]), float(scn.goal[1]))
     x, y = float(scn.start[0]), float(scn.start[1])
     obstacles = build_obstacles(scn.obstacles, seed, sim.jitter, sim.jitter_pos, sim.jitter_speed)
@@ -66,11 +66,11 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
         when ``replan_around_obstacles``, else (or when that finds no path) on the static map."""
         if lp_cfg.replan_around_obstacles and len(dyn):
             try:
-                return plan(grid_with_obstacles(grid, dyn, px, py, robot.radius), (px, py), target,
-                            scn.global_planner, robot).final.points
+                return plan(grid_with_obstacles(grid, dyn, px, py, planner.footprint.circumscribed), (px, py),
+                            target, scn.global_planner, robot, map_cfg=scn.map).final.points
             except EadfaError:
                 pass
-        return plan(grid, (px, py), target, scn.global_planner, robot, field=field_).final.points
+        return plan(grid, (px, py), target, scn.global_planner, robot, field=field_, map_cfg=scn.map).final.points
 
     tracker = LocalGoalTracker(result.final.points, grid, lp_cfg, replanner)
     n_steps_max = int(math.ceil(sim.max_time / lp_cfg.dt))
