@@ -13,6 +13,7 @@ import sys
 import typer
 
 from . import __version__
+from .commands import metrics as metrics_cmd
 from .commands import plan as plan_cmd
 from .commands import plugins as plugins_cmd
 from .commands import render as render_cmd
@@ -51,6 +52,7 @@ app.command("simulate", help=simulate_cmd.__doc__)(simulate_cmd.simulate)
 app.command("render", help=render_cmd.__doc__)(render_cmd.render)
 app.command("sweep", help=sweep_cmd.__doc__)(sweep_cmd.sweep)
 app.command("report", help=report_cmd.__doc__)(report_cmd.report)
+app.command("metrics", help=metrics_cmd.__doc__)(metrics_cmd.metrics)
 app.command("plugins", help=plugins_cmd.__doc__)(plugins_cmd.plugins)
 
 

@@ -166,6 +166,8 @@ class Scenario(_Model):
     sim: SimConfig = Field(default_factory=SimConfig)
     obstacles: list[ObstacleConfig] = Field(default_factory=list)
     plugins: PluginsConfig = Field(default_factory=PluginsConfig)
+    metrics: dict[str, dict[str, Any]] = Field(default_factory=dict,
+                                               description="metric plugin -> its parameters (docs/metrics.md)")
 
     @model_validator(mode="after")
     def _window(self):

@@ -1,11 +1,12 @@
-"""The plugin kinds and their contract (optimizer, evaluator, weighting).
+"""The plugin kinds and their contract (optimizer, evaluator, weighting, metric).
 
 A plugin is a small class registered with ``@register(kind, name)`` (see ``registry``). It declares
 its parameters as a pydantic model ``Params`` (defaults, units in ``json_schema_extra``); the core
 validates a config's ``params`` table against it and passes the instance to ``__init__``.
 
-Kinds in this release: ``optimizer``, ``evaluator`` (a term of the DWA objective) and
-``weighting`` (the safety weight); their base classes below say what each must do.
+Kinds in this release: ``optimizer``, ``evaluator`` (a term of the DWA objective),
+``weighting`` (the safety weight) and ``metric`` (numbers computed from a finished run's
+record); their base classes below say what each must do.
 
 ``optimizer`` — a global-path optimiser. One method, ``optimise(points, ctx) -> points``:
     ``points`` is an (n, 2) float array of world coordinates (m), Start first, Target last;
@@ -23,6 +24,7 @@ from typing import Any, ClassVar
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from .metrics.data import MetricInfo, RunData
 from .types import Grid
 
 _KERNELS: dict[str, Any] = {}
@@ -42,9 +44,12 @@ def kernel(path: str) -> Any:
     return fn
 
 
-def param(default: Any, description: str, unit: str = "", **kw: Any) -> Any:
-    """A plugin parameter with its unit (shown by ``eadfa plugins``)."""
-    return Field(default, description=description, json_schema_extra={"unit": unit}, **kw)
+def param(default: Any, description: str, unit: str = "", from_run: str | None = None, **kw: Any) -> Any:
+    """A plugin parameter with its unit (shown by ``eadfa plugins``). ``from_run`` (metric
+    plugins): the ``RunData`` field that a ``None`` value stands for, e.g. ``"d_safe"``: the core
+    puts the run's own value in before the plugin sees its parameters."""
+    extra = {"unit": unit} if from_run is None else {"unit": unit, "from_run": from_run}
+    return Field(default, description=description, json_schema_extra=extra, **kw)
 
 
 class NoParams(BaseModel):
@@ -178,4 +183,32 @@ class GlobalOptimizer(Plugin):
     summary: ClassVar[str] = ""
 
     def optimise(self, points: np.ndarray, ctx: OptimiseContext) -> np.ndarray:  # pragma: no cover
+        raise NotImplementedError
+
+
+class Metric(Plugin):
+    """Base of ``metric`` plugins: numbers computed from a finished run's record, never inside
+    the control loop; a saved record (``eadfa metrics RUN.json``) gives the same numbers.
+
+    ``outputs``: the ``MetricInfo`` of every value it computes (name, unit, one-line definition,
+    reference). Names are lower-case identifiers (``[a-z][a-z0-9_]*``), unique over all metric
+    plugins and distinct from the run's own keys; each becomes a key of ``simulate --json`` and
+    of every sweep record, a column of the sweep tables (``NAME_mean``, ``NAME_std``,
+    ``NAME_ci95``) and of the report.
+
+    ``requires``: the ``RunData`` fields ``compute`` reads (``RunData.SOURCES`` says where a
+    record holds each). A record without one of them is refused with a message naming it, so
+    ``compute`` may assume they are there. Parameters declared with ``param(None, ...,
+    from_run="FIELD")`` arrive filled with the run's value of that field.
+
+    ``compute(run) -> {name: value}``: a value for every output, an ``int``, a ``float`` or
+    ``None`` (the metric does not exist for this run, e.g. path efficiency of a failed run);
+    aggregations skip ``None``, and a non-finite float is recorded as ``None``.
+    """
+
+    plugin_kind: ClassVar[str] = "metric"
+    outputs: ClassVar[tuple[MetricInfo, ...]] = ()
+    requires: ClassVar[tuple[str, ...]] = ()
+
+    def compute(self, run: RunData) -> dict[str, float | int | None]:  # pragma: no cover
         raise NotImplementedError

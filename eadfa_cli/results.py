@@ -1,5 +1,6 @@
 """Run records on disk: one JSON object (metrics, per-step arrays, obstacle tracks, config, seed),
-written atomically; ``load_run`` reads it back for ``eadfa render`` without re-running."""
+written atomically; ``load_run`` reads it back for ``eadfa render`` without re-running, and
+``record_metrics`` recomputes the metric plugins' values on it (``eadfa metrics``)."""
 
 from __future__ import annotations
 
@@ -35,6 +36,12 @@ def save_run(path, run, scn: Scenario, map_path: str) -> None:
 
 
 def load_run(path) -> dict:
+    """A run record with its per-step lists as numpy arrays (``with_arrays``)."""
+    return with_arrays(read_record(path))
+
+
+def read_record(path) -> dict:
+    """A run record as its JSON holds it (lists, not arrays); refuses what is not one."""
     p = Path(path)
     if not p.is_file():
         raise InputFileError("no such run record" if not p.exists() else "is not a file", source=str(p))
@@ -45,7 +52,7 @@ def load_run(path) -> dict:
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise InputFileError(f"not an eadfa run record (expected format {FORMAT!r}; write one with "
                              "eadfa simulate --out)", source=str(p))
-    return with_arrays(doc)
+    return doc
 
 
 def with_arrays(doc: dict) -> dict:
@@ -55,3 +62,51 @@ def with_arrays(doc: dict) -> dict:
     out["obstacles"] = np.asarray(doc["obstacles"], dtype=float)
     out["global_paths"] = [np.asarray(g, dtype=float) for g in doc["global_paths"]]
     return out
+
+
+def _lookup(doc: dict, dotted: str):
+    v = doc
+    for part in dotted.split("."):
+        if not isinstance(v, dict) or part not in v:
+            raise KeyError(dotted)
+        v = v[part]
+    return v
+
+
+def record_metrics(doc: dict, overrides: list[str] | tuple[str, ...] = (), names: list[str] | None = None,
+                   source: str = "run record") -> dict:
+    """The metrics of a saved record: the run's own (SPEC §7) as the record holds them, and every
+    metric plugin's recomputed from its trajectory, with the record's ``metrics`` parameters and
+    then ``overrides`` (``metrics.PLUGIN.KEY=value`` items). ``names``: only these metrics, as a
+    flat ``{name: value}`` (``collisions.static`` dotted). A record without what a metric needs:
+    ``MissingRunData`` naming it."""
+    from .errors import ConfigError
+    from .loading import apply_override, parse_override
+    from .metrics import CORE_METRICS, MissingRunData, RunData
+    from .metrics.catalogue import compute_metrics
+
+    config = doc.get("config") if isinstance(doc.get("config"), dict) else {}
+    settings = json.loads(json.dumps(config.get("metrics") or {}))
+    for item in overrides:
+        keys, value = parse_override(item)
+        if keys[0] != "metrics" or len(keys) != 3:
+            raise ConfigError(f"only metrics.PLUGIN.KEY can be set for a recorded run, not {'.'.join(keys)!r}",
+                              source="--set")
+        apply_override(settings, keys[1:], value)
+    core = [m.name for m in CORE_METRICS] if names is None else [n for n in names
+                                                                  if n in {m.name for m in CORE_METRICS}]
+    data = RunData.from_record(doc, source)
+    values, params = compute_metrics(data, settings, names, source)
+    stored = {}
+    for name in core:
+        try:
+            # a record's "steps" holds the per-step columns, not their count
+            stored[name] = _lookup(doc, name) if name != "steps" else (data.n if data.x is not None else
+                                                                      _lookup(doc, "steps.x"))
+        except KeyError as exc:
+            raise MissingRunData(f"the record lacks {exc.args[0]}", source=source) from None
+    if names is not None:
+        everything = {**stored, **values}
+        return {n: everything[n] for n in names}
+    own = {k: doc[k] for k in ("outcome", "reached", "collisions", "final_pose") if k in doc}
+    return {**own, **{k: v for k, v in stored.items() if "." not in k}, **values, "metric_params": params}

@@ -27,6 +27,20 @@ METRICS = ("length", "travel_time", "avg_speed", "min_gap", "heading_change_deg"
            "collisions.static", "collisions.dynamic")
 
 
+def aggregated_metrics() -> tuple[str, ...]:
+    """What ``aggregate`` summarises per cell: the run's own ``METRICS``, then every metric
+    plugin's outputs (docs/metrics.md; a plugin installed later adds its own)."""
+    from .metrics.catalogue import catalogue
+
+    return METRICS + tuple(name for name, info in catalogue().items() if info.plugin)
+
+
+def aggregate_key(metric: str) -> str:
+    """The prefix of a metric's columns in an aggregate row (``collisions.static`` ->
+    ``contacts_static``; then ``_mean``, ``_std``, ``_ci95``)."""
+    return metric.replace("collisions.", "contacts_")
+
+
 class SweepConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     name: str = "sweep"
@@ -256,7 +270,10 @@ def _get(rec: dict, dotted: str):
 
 
 def aggregate(records: list[dict], sw: SweepConfig) -> list[dict]:
-    """Per cell: n, success rate, collision-free success rate, mean/std/95 % CI per metric."""
+    """Per cell: n, success rate, collision-free success rate, mean/std/95 % CI per metric
+    (``aggregated_metrics``) over the runs that have a value of it (a metric is ``None`` where it
+    does not exist, e.g. path efficiency of a failed run; an errored run has none)."""
+    metrics = aggregated_metrics()
     by_cell: dict[str, list[dict]] = {}
     order: list[Cell] = cells(sw)
     for r in records:
@@ -277,9 +294,9 @@ def aggregate(records: list[dict], sw: SweepConfig) -> list[dict]:
         for r in rs:
             outcomes[r.get("outcome", "error")] = outcomes.get(r.get("outcome", "error"), 0) + 1
         row["outcomes"] = outcomes
-        for m in METRICS:
+        for m in metrics:
             vals = [float(v) for v in (_get(r, m) for r in rs) if v is not None and not r.get("error")]
-            name = m.replace("collisions.", "contacts_")
+            name = aggregate_key(m)
             stats = summarise(vals)
             if stats is None:
                 row[f"{name}_mean"] = row[f"{name}_std"] = row[f"{name}_ci95"] = None

@@ -23,9 +23,13 @@ class World(NamedTuple):
 def load_world(scenario: str | None = None, overrides: list[str] | tuple[str, ...] = (),
                extra: dict[str, Any] | None = None) -> World:
     """Resolve the scenario (a bundled name or a file; ``None``: the defaults, then ``extra`` and
-    ``overrides`` must name a map), import its plugin modules, and load its map."""
+    ``overrides`` must name a map), import its plugin modules, check its metric parameters, and
+    load its map."""
+    from .metrics.catalogue import check_settings
+
     scn, raw = load_scenario(scenario, overrides, extra)
     registry.discover(scn.plugins.modules)
+    check_settings(scn.metrics)
     grid, loaded = load_grids(scn, resolve_map_path(scn, raw["_base_dir"]))
     return World(scn, raw, grid, loaded)
 

@@ -8,7 +8,7 @@ import typer
 
 
 def plugins(
-    kind: str = typer.Option(None, "--kind", help="Only this kind (optimizer, evaluator, weighting)."),
+    kind: str = typer.Option(None, "--kind", help="Only this kind (optimizer, evaluator, weighting, metric)."),
     as_json: bool = typer.Option(False, "--json", help="One JSON object on stdout."),
 ) -> None:
     """List the plugin registry: kind, name, parameters with defaults and units."""
@@ -24,7 +24,7 @@ def plugins(
             for pname, f in cls.Params.model_fields.items():
                 extra = f.json_schema_extra or {}
                 params.append({"name": pname, "default": f.default, "unit": extra.get("unit", ""),
-                               "description": f.description or ""})
+                               "description": f.description or "", "from_run": extra.get("from_run")})
             rows.append({"kind": k, "name": name, "class": f"{cls.__module__}.{cls.__qualname__}",
                          "summary": getattr(cls, "summary", ""), "params": params})
     if as_json:
@@ -38,7 +38,8 @@ def plugins(
     for col in ("kind", "name", "parameters (default, unit)", "what it does"):
         table.add_column(col)
     for r in rows:
-        ps = "\n".join(f"{p['name']} = {p['default']!r}" + (f" [{p['unit']}]" if p["unit"] else "")
+        ps = "\n".join(f"{p['name']} = " + (f"the run's {p['from_run']}" if p["from_run"] and p["default"] is None
+                                             else repr(p["default"])) + (f" [{p['unit']}]" if p["unit"] else "")
                        for p in r["params"]) or "-"
         table.add_row(r["kind"], r["name"], escape(ps), escape(r["summary"]))
     Console().print(table)

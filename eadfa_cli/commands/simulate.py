@@ -4,6 +4,7 @@
   eadfa simulate paper-30x30-s2 --planner dwa      the traditional DWA baseline
   eadfa simulate paper-30x30-s2 --json --out run.json --gif run.gif --plot run.png
   eadfa simulate --map office.yaml --start 1,2 --goal 30,12 --set map.inflation_radius=0.4
+  eadfa simulate paper-30x30-s2 --metrics jerk_max,ttc_min,time_in_danger
 
 Planners: ea-dfa (the paper's method, default), ea-dfa+ (ours: + predictive moving obstacles and
 a global replan after a deadlock), dwa (traditional). Exit codes: 0 reached, 3 not reached
@@ -20,6 +21,9 @@ import typer
 from ..bundled import bundled_planners
 
 DEFAULT_SCENARIO = "paper-20x20-s1"
+#: the metric plugins' values the table shows after the SPEC §7 rows when --metrics is not given
+TABLE_METRICS = ("path_efficiency", "spl", "time_score", "stalled_time", "jerk_mean", "curvature_mean",
+                 "cusps", "oscillations", "clearance_dynamic_min", "ttc_min", "near_misses", "time_in_danger")
 
 
 def simulate(
@@ -39,6 +43,8 @@ def simulate(
     plot: Annotated[str | None, typer.Option(help="Write a PNG: trajectory over the map + linear-velocity curve.")] = None,
     stride: Annotated[int, typer.Option(min=1, help="GIF: draw every N-th control step.")] = 5,
     fps: Annotated[float, typer.Option(min=0.5, max=60, help="GIF frames per second.")] = 10.0,
+    metrics: Annotated[str | None, typer.Option("--metrics", help="The table shows these metrics: a,b,c or 'all' "
+                                                                  "(`eadfa metrics --list` names them).")] = None,
 ) -> int:
     """Simulate a run of the fusion loop (A* + three stages + improved DWA) among moving obstacles."""
     import json
@@ -52,6 +58,10 @@ def simulate(
     for opt, val in (("--out", out), ("--gif", gif), ("--plot", plot)):
         if val is not None:
             check_output_path(val, opt)
+    if metrics is not None:
+        from ..metrics.catalogue import parse_selection
+
+        selected = parse_selection(metrics)
     overrides = list(set_ or [])
     if planner is not None:
         problem = unknown_planner(planner)
@@ -103,7 +113,12 @@ def simulate(
     else:
         from rich.console import Console
 
-        from ..render.tables import run_table
+        from ..metrics.catalogue import catalogue
+        from ..render.tables import metric_label, metric_text, run_table
 
-        Console().print(run_table(summary))
+        cat = catalogue()
+        flat = {**summary, **{f"collisions.{k}": v for k, v in summary["collisions"].items()}}
+        names = selected if metrics is not None else [n for n in TABLE_METRICS if n in cat]
+        rows = [(metric_label(n, cat[n].unit), metric_text(flat.get(n))) for n in names]
+        Console().print(run_table(summary, rows, only=metrics is not None))
     return 0 if summary["outcome"] == "reached" else 3

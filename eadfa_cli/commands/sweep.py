@@ -4,10 +4,12 @@
   eadfa sweep my-sweep.toml --runs 5 --format csv > cells.csv
   eadfa sweep table4-saturation --out out/t4 --resume         continue a killed sweep
   eadfa sweep compare --dask tcp://scheduler:8786             the same runs on a Dask cluster
+  eadfa sweep compare --metrics jerk_mean,ttc_min,time_in_danger --report
 
 Finished runs stream to OUT/runs.jsonl (one JSON line each, readable by pandas/duckdb);
 the aggregated table (mean, std, 95 % CI per metric; success and collision-free rates) goes to
-stdout. Exit codes: 0 done, 2 bad input.
+stdout; --metrics chooses its columns (`eadfa metrics --list` names every metric). Exit codes:
+0 done, 2 bad input.
 """
 
 from __future__ import annotations
@@ -30,6 +32,8 @@ def sweep(
     fmt: Annotated[str, typer.Option("--format", help="table | csv | json | markdown | latex (stdout).")] = "table",
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
     report: Annotated[bool, typer.Option("--report", help="Also write OUT/report.md (see `eadfa report`).")] = False,
+    metrics: Annotated[str | None, typer.Option("--metrics", help="Table columns (and the report's metrics "
+                                                                  "table): a,b,c or 'all' (mean, 95 % CI).")] = None,
 ) -> int:
     """Run a parameter sweep (cells x seeded runs), streaming every run to OUT/runs.jsonl."""
     import os
@@ -39,6 +43,12 @@ def sweep(
 
     if fmt not in FORMATS:
         raise ConfigError(f"unknown format {fmt!r} (one of {', '.join(FORMATS)})", source="--format")
+    selected = None
+    if metrics is not None:
+        from ..metrics.catalogue import parse_selection
+        from ..sweep import aggregated_metrics
+
+        selected = parse_selection(metrics, allowed=aggregated_metrics())
     sw = load_sweep(sweep_ref)
     if runs is not None:
         sw = sw.model_copy(update={"runs": runs})
@@ -80,7 +90,7 @@ def sweep(
         if progress is not None:
             progress.stop()
     rows = aggregate(records, sw)
-    _emit(rows, fmt, sw)
+    _emit(rows, fmt, sw, selected)
     import json
 
     from ..io import atomic_write_text
@@ -89,19 +99,25 @@ def sweep(
     if report:
         from ..report import write_report
 
-        write_report(out_dir)
+        write_report(out_dir, selected)
     return 0
 
 
-def _emit(rows, fmt, sw):
+def _emit(rows, fmt, sw, selected=None):
     import csv
     import io
     import json
     import sys
 
+    from ..sweep import aggregate_key
+
     swept = ["scenario", "planner", *sw.grid, *sw.zip]
-    cols = swept + ["n", "success_rate", "clean_success_rate", "avg_speed_mean", "avg_speed_ci95", "length_mean",
-                    "length_ci95", "travel_time_mean", "contacts_static_mean", "contacts_dynamic_mean"]
+    if selected is None:
+        stats = ["avg_speed_mean", "avg_speed_ci95", "length_mean", "length_ci95", "travel_time_mean",
+                 "contacts_static_mean", "contacts_dynamic_mean"]
+    else:
+        stats = [f"{aggregate_key(m)}_{s}" for m in selected for s in ("mean", "ci95")]
+    cols = swept + ["n", "success_rate", "clean_success_rate", *stats]
     if fmt == "json":
         print(json.dumps({"sweep": sw.name, "cells": rows}))
         return

@@ -59,12 +59,44 @@ def plan_table(rows: list[dict], title: str = "") -> Table:
     return t
 
 
-def run_table(s: dict) -> Table:
-    """SPEC §7 run metrics as a two-column table."""
+def metric_text(v) -> str:
+    """A metric's value for a table: "-" when it does not exist, counts as integers, else four
+    significant digits (one decimal from 1000 on)."""
+    if v is None:
+        return "-"
+    if isinstance(v, bool) or isinstance(v, int):
+        return str(int(v))
+    if isinstance(v, float):
+        return f"{v:.1f}" if abs(v) >= 1000 else f"{v:.4g}"
+    return str(v)
+
+
+def metric_label(name: str, unit: str) -> str:
+    return f"{name} ({unit})" if unit and unit != "count" else name
+
+
+def metrics_table(title: str, rows: list[tuple[str, str, object]]) -> Table:
+    """(name, unit, value) rows as a metric / value / unit table."""
+    t = Table(title=title)
+    t.add_column("metric")
+    t.add_column("value", justify="right")
+    t.add_column("unit")
+    for name, unit, value in rows:
+        t.add_row(name, metric_text(value), unit)
+    return t
+
+
+def run_table(s: dict, metric_rows: list[tuple[str, str]] = (), only: bool = False) -> Table:
+    """SPEC §7 run metrics as a two-column table, then ``metric_rows`` (label, value text);
+    ``only``: the outcome, ``metric_rows`` and the config hash alone."""
     c = s["collisions"]
     t = Table(title=f"{s['scenario']}: {s['planner']} ({s['safety_form']} safety form, seed {s['seed']})")
     t.add_column("metric")
     t.add_column("value", justify="right")
+    if only:
+        for k, v in [("outcome", s["outcome"]), *metric_rows, ("config hash", s["config_hash"])]:
+            t.add_row(k, v)
+        return t
     rows = [
         ("outcome", s["outcome"]),
         ("path length (m)", f"{s['length']:.3f}"),
@@ -80,6 +112,7 @@ def run_table(s: dict) -> Table:
         ("global replans", str(s["replans"])),
         ("compute (s)", f"{s['compute_s']:.3f}"),
         ("per control step (ms)", f"{s['step_ms']:.3f}"),
+        *metric_rows,
         ("config hash", s["config_hash"]),
     ]
     for k, v in rows:

@@ -11,6 +11,7 @@ from ..render.tables import text_table
 from ..stats import mean_ci95
 from ..sweep import SweepConfig
 from .cells import CellSum, group_cells
+from .metrics import metric_columns, metric_head
 from .paper import paper_rows
 from .plots import scenario_plots
 from .text import MISSING, contacts_text, mean_ci_text, missing_cell, outcomes_text, percent_change
@@ -20,6 +21,8 @@ SWEEP = "compare"
 MaybeCell = CellSum | None  # None: the sweep has no such cell
 PaperRow = dict[str, Any]  # the paper's results on one scenario ({} for a scenario of ours)
 OUR_TARGET = "— (ours; the acceptance asks ≥ 95 %, 0 contacts)"
+#: the smoothness and safety table beside the paper's metrics, per scenario
+SMOOTH_SAFE = ("jerk_mean", "curvature_mean", "time_in_danger", "ttc_min", "near_misses", "clearance_dynamic_min")
 
 
 @sweep_section(SWEEP)
@@ -48,6 +51,11 @@ def compare_section(sums: list[CellSum], sw: SweepConfig, out_dir: Path) -> Sect
             sec.lines += text_table(["planner", "runs", "reached", "clean", "contacts static / dynamic",
                                      "contacts (total, mean/run)", "length m (reached)", "travel time s (reached)",
                                      "outcomes", "paper"], body)
+            sec.lines += ["", "Smoothness and safety of the same runs (mean ± 95 % CI over the runs; "
+                          "`eadfa metrics --list` defines each):", ""]
+            cols = metric_columns(here, list(SMOOTH_SAFE))
+            sec.lines += text_table(["planner", "runs", *(metric_head(n) for n in SMOOTH_SAFE)],
+                                    [[s.key["planner"], str(s.n), *(c[i] for c in cols)] for i, s in enumerate(here)])
             sec.lines.append("")
             sec.verdicts += compare_claims(here, sc, label, p)
     if sums:

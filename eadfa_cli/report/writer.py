@@ -14,13 +14,16 @@ from ..render.tables import text_table
 from ..sweep import SweepConfig, cells, parse_runs, run_specs
 from .cells import summarise_cells
 from .generic import cells_table, generic_plots
+from .metrics import metrics_section
 from .verdicts import SECTIONS, Section, verdict_summary
 
 DEFINITIONS = (
     "Definitions: *reached* = the run reached the Target; *clean* = reached with 0 contacts (a run that "
     "did not reach never counts as collision-free); *contacts* = static + dynamic contact events; "
     "travel time and length are compared over reached runs only; average speed and minimum gap over all "
-    "runs. ± is the 95 % Student-t CI of the mean; rate error bars in the plots are 95 % Wilson intervals."
+    "runs. ± is the 95 % Student-t CI of the mean; rate error bars in the plots are 95 % Wilson intervals. "
+    "The smoothness, efficiency and safety metrics (section Metrics) are computed from each run's "
+    "trajectory after the run; `eadfa metrics --list` defines them."
 )
 
 
@@ -87,11 +90,12 @@ def _header(sw: SweepConfig, records: list[dict], expected: int, cells_with_runs
     return lines
 
 
-def write_report(out_dir: Path) -> Path:
+def write_report(out_dir: Path, metrics: list[str] | None = None) -> Path:
     """Write ``out_dir/report.md`` and its PNG plots from ``sweep.json`` + ``runs.jsonl``; return the path.
 
     A sweep whose name has a registered section (the bundled paper sweeps) gets the paper's
-    numbers beside ours and the verdicts; any other sweep the generic plots."""
+    numbers beside ours and the verdicts; any other sweep the generic plots. Every report ends
+    with the metrics per cell: ``metrics`` (names) in one table, else a table per metric plugin."""
     out_dir = Path(out_dir)
     sw, records = read_sweep_folder(out_dir)
     wanted = {s.run_id for s in run_specs(sw)}
@@ -118,6 +122,7 @@ def write_report(out_dir: Path) -> Path:
         lines += [v.line() for v in section.verdicts]
         lines.append("")
     lines += ["## Cells", "", *cells_table(sums, sw), ""]
+    lines += metrics_section(sums, sw, metrics)
     if section.plots:
         lines += ["## Plots", ""]
         for name, title in section.plots:

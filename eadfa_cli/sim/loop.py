@@ -113,9 +113,11 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
     compute_s = time.perf_counter() - t_wall0
     record = stepper.filled()
     final = (stepper.x, stepper.y, stepper.theta)
+    track = obstacles.track(np.arange(stepper.steps + 1) * lp_cfg.dt)
+    config = scn.model_dump(mode="json")
     metrics = run_metrics(record, final, lp_cfg.dt, outcome, contacts.counts, tracker.replans, compute_s,
                           stepper.busy_s, float(result.final.stats.length),
-                          int(result.final.stats.transition_points))
-    track = obstacles.track(np.arange(stepper.steps + 1) * lp_cfg.dt)
+                          int(result.final.stats.transition_points), obstacles=track,
+                          obstacle_sizes=obstacles.sizes, config=config)
     return RunResult(metrics=metrics, steps=record, obstacles=track, obstacle_sizes=obstacles.sizes,
-                     global_paths=tracker.paths, events=events, config=scn.model_dump(mode="json"), seed=seed)
+                     global_paths=tracker.paths, events=events, config=config, seed=seed)

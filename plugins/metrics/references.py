@@ -1,0 +1,10 @@
+"""Where the built-in metrics come from, as docs/metrics.md cites them."""
+
+ARENA = "Arena-Rosnav / Arena-Bench (Kästner et al. 2022)"
+CROWDNAV = "CrowdNav (Chen et al., ICRA 2019)"
+BENCH_MR = "Bench-MR (Heiden et al., RA-L 2021)"
+BARN = "BARN Challenge (Xiao et al., ICRA 2022)"
+SPL = "Anderson et al., On Evaluation of Embodied Navigation Agents (2018)"
+GUZZI = "after Guzzi et al., ICRA 2013"
+HAYWARD = "Hayward, time-to-collision (1972)"
+OURS = "ours"
