@@ -183,3 +183,11 @@ def test_what_a_record_lacks_is_named():
     no_goal = replace(full, target=None)
     with pytest.raises(MissingRunData, match=r"lacks config\.goal"):
         compute_metrics(no_goal, names=["spl"])
+
+
+def test_the_ttc_horizon_prunes_only_pairs_that_cannot_touch_within_it():
+    rng = np.random.default_rng(1)
+    d, u, h = rng.uniform(-8, 8, (5000, 2)), rng.uniform(-2, 2, (5000, 2)), rng.uniform(0.1, 1.0, 5000)
+    full, pruned = time_to_collision(d, u, h, 0.4), time_to_collision(d, u, h, 0.4, horizon=3.0)
+    assert (full < 3.0).sum() > 100  # the sample has pairs within the horizon
+    assert np.array_equal(np.minimum(full, 3.0), np.minimum(pruned, 3.0))

@@ -198,14 +198,21 @@ def test_the_plugin_contract_is_enforced():
                 catalogue()
         finally:
             registry.unregister("metric", name)
+    class Broken(Metric):
+        outputs = (MetricInfo("broken_value", "", "divides by zero"),)
+        def compute(self, run):
+            return {"broken_value": 1 / 0}
+
     run = RunData(outcome="reached")
-    for name, cls in (("t-liar", Liar), ("t-inf", Infinite)):
+    for name, cls in (("t-liar", Liar), ("t-inf", Infinite), ("t-broken", Broken)):
         _register(name, cls)
     try:
         with pytest.raises(PluginError, match="'t-liar' returned"):
             compute_metrics(run, names=["liar_value"])
+        with pytest.raises(PluginError, match="'t-broken' failed: ZeroDivisionError: division by zero"):
+            compute_metrics(run, names=["broken_value"])
         values, _ = compute_metrics(run, names=["inf_value"])
         assert values == {"inf_value": None, "count_value": 3} and type(values["count_value"]) is int
     finally:
-        registry.unregister("metric", "t-liar")
-        registry.unregister("metric", "t-inf")
+        for name in ("t-liar", "t-inf", "t-broken"):
+            registry.unregister("metric", name)

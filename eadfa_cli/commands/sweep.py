@@ -149,8 +149,11 @@ def _emit(rows, fmt, sw, selected=None):
     from rich.table import Table
 
     t = Table(title=f"sweep {sw.name}: {len(rows)} cells")
-    for c in cols:
-        t.add_column(c.replace("_", " "), justify="right" if c not in swept else "left")
-    for r in rows:
-        t.add_row(*[cell_text(r.get(c)) for c in cols])
-    Console(width=max(Console().width, 160)).print(t)
+    body = [[cell_text(r.get(c)) for c in cols] for r in rows]
+    # no cell is cut: each column is as wide as its longest cell, the console as wide as them all
+    widths = [max([len(w) for w in c.split("_")] + [len(b[i]) for b in body]) for i, c in enumerate(cols)]
+    for c, width in zip(cols, widths):
+        t.add_column(c.replace("_", " "), justify="right" if c not in swept else "left", min_width=width)
+    for cells in body:
+        t.add_row(*cells)
+    Console(width=max(Console().width, 160, sum(widths) + 3 * len(cols) + 1)).print(t)

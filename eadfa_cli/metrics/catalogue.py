@@ -160,6 +160,10 @@ def compute_metrics(run: RunData, settings: dict[str, Any] | None = None, names:
                                  "(a record of `eadfa simulate --out` has it)", source=source)
         if fill:
             params = params.model_copy(update={k: getattr(run, f) for k, f in fill.items()})
-        values.update(_clean(pname, cls, cls(params).compute(run)))
+        try:
+            raw = cls(params).compute(run)
+        except Exception as exc:  # a third-party metric's bug: one line naming it, not a traceback
+            raise PluginError(f"metric plugin {pname!r} failed: {type(exc).__name__}: {exc}") from exc
+        values.update(_clean(pname, cls, raw))
         used[pname] = params.model_dump(mode="json")
     return values, used

@@ -31,9 +31,9 @@ def _box_interval(d: np.ndarray, u: np.ndarray, hx: np.ndarray, hy: np.ndarray):
 
 def _disc_interval(d: np.ndarray, u: np.ndarray, r: float):
     """Times [t_in, t_out] a point d + u t spends within r of the origin; t_in > t_out when never."""
-    a = (u * u).sum(axis=1)
-    b = 2.0 * (d * u).sum(axis=1)
-    c = (d * d).sum(axis=1) - r * r
+    a = u[:, 0] * u[:, 0] + u[:, 1] * u[:, 1]
+    b = 2.0 * (d[:, 0] * u[:, 0] + d[:, 1] * u[:, 1])
+    c = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] - r * r
     disc = b * b - 4.0 * a * c
     still = a == 0
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -44,10 +44,12 @@ def _disc_interval(d: np.ndarray, u: np.ndarray, r: float):
     return np.where(never, np.inf, t_in), np.where(never, -np.inf, t_out)
 
 
-def time_to_collision(rel_pos: np.ndarray, rel_vel: np.ndarray, half: np.ndarray, radius: float) -> np.ndarray:
+def time_to_collision(rel_pos: np.ndarray, rel_vel: np.ndarray, half: np.ndarray, radius: float,
+                      horizon: float = np.inf) -> np.ndarray:
     """Time (s) until a disc of ``radius`` touches an axis-aligned square of half side ``half``
     when both keep their velocities: ``rel_pos`` (N, 2) is the disc's centre minus the square's,
-    ``rel_vel`` (N, 2) its velocity minus the square's. 0 when they touch now, inf when never.
+    ``rel_vel`` (N, 2) its velocity minus the square's. 0 when they touch now, inf when never
+    (or, with a ``horizon``, not within it: such pairs are not solved).
 
     The disc touches the square when its centre enters the square grown by ``radius`` (a rounded
     square: two rectangles and four corner discs); the first entry over the six pieces is the
@@ -55,12 +57,18 @@ def time_to_collision(rel_pos: np.ndarray, rel_vel: np.ndarray, half: np.ndarray
     d = np.asarray(rel_pos, dtype=np.float64).reshape(-1, 2)
     u = np.asarray(rel_vel, dtype=np.float64).reshape(-1, 2)
     h = np.broadcast_to(np.asarray(half, dtype=np.float64), (len(d),))
+    ttc = np.full(len(d), np.inf)
+    if np.isfinite(horizon):
+        # the bodies are at least |d| - h sqrt 2 - r apart and close at most at |u|
+        near = np.hypot(d[:, 0], d[:, 1]) - h * np.sqrt(2.0) - radius <= np.hypot(u[:, 0], u[:, 1]) * horizon
+        if not near.all():
+            ttc[near] = time_to_collision(d[near], u[near], h[near], radius)
+            return ttc
     pieces = [_box_interval(d, u, h + radius, h), _box_interval(d, u, h, h + radius)]
     for sx in (-1.0, 1.0):
         for sy in (-1.0, 1.0):
             corner = np.column_stack([sx * h, sy * h])
             pieces.append(_disc_interval(d - corner, u, radius))
-    ttc = np.full(len(d), np.inf)
     for t_in, t_out in pieces:
         hit = (t_in <= t_out) & (t_out >= 0)
         ttc = np.where(hit, np.minimum(ttc, np.maximum(t_in, 0.0)), ttc)

@@ -29,7 +29,9 @@ def metric_columns(sums: list[CellSum], names: list[str]) -> list[list[str]]:
 
 
 def metric_head(name: str) -> str:
-    unit = catalogue()[name].unit
+    """A metric's column head: its name and unit (no unit when its plugin is not installed)."""
+    info = catalogue().get(name)
+    unit = info.unit if info else ""
     return f"{name} {unit}" if unit and unit != "count" else name
 
 

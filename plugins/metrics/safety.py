@@ -42,8 +42,8 @@ class Safety(Metric):
         MetricInfo("clearance_dynamic_min", "m", "smallest gap to a moving obstacle after any step", CROWDNAV),
         MetricInfo("ttc_min", "s", "smallest time-to-collision with a moving obstacle, both at constant "
                                    "velocity, capped at ttc_horizon", HAYWARD),
-        MetricInfo("near_misses", "count", "stretches with the moving-obstacle gap below d_safe that end "
-                                           "without contact", CROWDNAV),
+        MetricInfo("near_misses", "count", "stretches with the moving-obstacle gap below d_safe and no "
+                                           "contact", CROWDNAV),
         MetricInfo("time_in_danger", "s", "time with the moving-obstacle gap below d_safe", CROWDNAV),
     )
 
@@ -52,15 +52,17 @@ class Safety(Metric):
         out: dict[str, float | int | None] = {}
         out["clearance_static_mean"], out["clearance_static_min"] = _stats(run.gap_static)
         out["clearance_dynamic_mean"], out["clearance_dynamic_min"] = _stats(run.gap_dynamic)
-        out["ttc_min"] = min(float(ttc_per_step(run).min(initial=np.inf)), p.ttc_horizon) if run.n else None
+        out["ttc_min"] = min(float(ttc_per_step(run, p.ttc_horizon).min(initial=np.inf)), p.ttc_horizon) \
+            if run.n else None
         near, steps = sf.danger(run.gap_dynamic, p.d_safe)
         out["near_misses"], out["time_in_danger"] = near, steps * run.dt
         return out
 
 
-def ttc_per_step(run: RunData) -> np.ndarray:
+def ttc_per_step(run: RunData, horizon: float = np.inf) -> np.ndarray:
     """(n, K) time-to-collision of the robot with each moving square from each step's start:
-    the robot's pose and command, the square's centre and its velocity over the step."""
+    the robot's pose and command, the square's centre and its velocity over the step (inf
+    beyond ``horizon``)."""
     n, k = run.n, run.obstacles.shape[1]
     if k == 0:
         return np.full((n, 0), np.inf)
@@ -69,4 +71,4 @@ def ttc_per_step(run: RunData) -> np.ndarray:
     rel_vel = robot_vel[:, None, :] - run.obstacle_velocities
     half = np.broadcast_to(0.5 * run.obstacle_sizes, (n, k))
     return sf.time_to_collision(rel_pos.reshape(-1, 2), rel_vel.reshape(-1, 2), half.reshape(-1),
-                                run.radius).reshape(n, k)
+                                run.radius, horizon).reshape(n, k)
