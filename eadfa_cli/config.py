@@ -191,6 +191,12 @@ class GlobalPlannerConfig(_Model):
                                description="a move costs its length * (1 + cost_weight * the cell's inflation cost)")
 
 
+class SceneConfig(_Model):
+    kind: Literal["clutter", "pairs"] = Field(description="the generator (docs/scenes.md): clutter, pairs")
+    seed: int = Field(0, ge=0, le=2**31, description="the scene of a run with seed s is generated from seed + s")
+    params: dict[str, Any] = Field(default_factory=dict, description="the generator's parameters (docs/scenes.md)")
+
+
 class PluginsConfig(_Model):
     modules: list[str] = Field(default_factory=list, description="extra modules to import for plugins")
 
@@ -207,6 +213,8 @@ class Scenario(_Model):
     local_planner: LocalPlannerConfig = Field(default_factory=LocalPlannerConfig)
     sim: SimConfig = Field(default_factory=SimConfig)
     obstacles: list[ObstacleConfig] = Field(default_factory=list)
+    scene: SceneConfig | None = Field(None, description="a generated scene: the map, start, goal (and obstacles) "
+                                                        "come from a seeded generator")
     plugins: PluginsConfig = Field(default_factory=PluginsConfig)
     metrics: dict[str, dict[str, Any]] = Field(default_factory=dict,
                                                description="metric plugin -> its parameters (docs/metrics.md)")

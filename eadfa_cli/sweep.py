@@ -149,15 +149,19 @@ def execute(spec: RunSpec) -> dict:
     from .config import config_hash
     from .errors import EadfaError
     from .sim import simulate
-    from .world import load_world
+    from .world import load_grid, prepare_scenario, resolve_map_path, scene_world
 
     key = (spec.cell.scenario, spec.overrides)
     try:
         if key not in _WORLD_CACHE:
             if len(_WORLD_CACHE) > 32:
                 _WORLD_CACHE.clear()
-            _WORLD_CACHE[key] = load_world(spec.cell.scenario, list(spec.overrides), {})
-        scn, _, grid = _WORLD_CACHE[key]
+            scn, raw = prepare_scenario(spec.cell.scenario, list(spec.overrides), {})
+            grid = load_grid(scn, resolve_map_path(scn, raw["_base_dir"])) if scn.map.file else None
+            _WORLD_CACHE[key] = (scn, raw, grid)
+        scn, raw, grid = _WORLD_CACHE[key]
+        if scn.scene is not None:  # a generated scenario: the run's seed picks its scene
+            scn, _, grid = scene_world(scn, raw, spec.seed, grid)
         m = simulate(scn, grid, seed=spec.seed).metrics.as_dict()
         rec = {"run_id": spec.run_id, "cell_id": spec.cell.cell_id, **spec.cell.key, "seed": spec.seed,
                "config_hash": config_hash(scn), "version": __version__, "error": None, **m}

@@ -34,7 +34,7 @@ def render(
     from ..errors import ConfigError
     from ..io import check_output_path
     from ..results import load_run
-    from ..world import load_grid
+    from ..world import run_grid
 
     for opt, val in (("--gif", gif), ("--plot", plot)):
         if val is not None:
@@ -43,7 +43,7 @@ def render(
         raise ConfigError("nothing to do: give --gif, --plot or --step")
     rec = load_run(record)
     scn = Scenario.model_validate(rec["config"])
-    grid = load_grid(scn, rec["map_file"])
+    grid = run_grid(scn, rec["map_file"], int(rec["seed"]))
     if plot:
         from ..render.run import plot_run
 
