@@ -13,26 +13,18 @@ from __future__ import annotations
 
 import os
 import re
-import shutil
 import subprocess
-import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
+from conftest import eadfa_cmd
 
 # ---------------------------------------------------------------------------------------------
 # running the CLI
 
 
-def _cli_cmd() -> list[str]:
-    exe = shutil.which("eadfa")
-    if exe:
-        return [exe]
-    return [sys.executable, "-c", "from eadfa_cli.cli import main; main()"]
-
-
-CLI = _cli_cmd()
+CLI = eadfa_cmd()
 
 
 def run_cli(*args: str, cwd: Path, timeout: float = 120) -> subprocess.CompletedProcess:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import sys
 from pathlib import Path
 
@@ -50,6 +51,16 @@ needs_shared = pytest.mark.shared_data  # the data folder itself must exist (aut
 def _shared_data_present(request):
     if request.node.get_closest_marker("shared_data") is not None:
         need_shared(SHARED_DATA)
+
+
+def eadfa_cmd() -> list[str]:
+    """The command that runs this environment's ``eadfa``: the console script beside the running
+    interpreter (``shutil.which("eadfa")`` may find another install's, from another checkout),
+    else the CLI through the interpreter itself."""
+    exe = shutil.which("eadfa", path=str(Path(sys.executable).parent))
+    if exe:
+        return [exe]
+    return [sys.executable, "-c", "from eadfa_cli.cli import main; main()"]
 
 
 def random_occ(rng: np.random.Generator, rows: int, cols: int, density: float) -> np.ndarray:

@@ -3,27 +3,21 @@
 from __future__ import annotations
 
 import os
-import shutil
 import signal
 import subprocess
-import sys
 import time
 
 import pytest
-
-
-def _cmd():
-    exe = shutil.which("eadfa")
-    return [exe] if exe else [sys.executable, "-c", "from eadfa_cli.cli import main; main()"]
+from conftest import eadfa_cmd
 
 
 def _start_long_gif(tmp_path):
     # compile and cache every kernel first (a fresh clone has a cold numba cache), so the signal
     # lands in the GIF export, which is what this test is about
-    subprocess.run([*_cmd(), "simulate", "paper-30x30-s2", "--json"], cwd=tmp_path, capture_output=True,
+    subprocess.run([*eadfa_cmd(), "simulate", "paper-30x30-s2", "--json"], cwd=tmp_path, capture_output=True,
                    check=False, timeout=300)
     # stride 1 on the longest bundled run: rendering takes far longer than the 3 s we wait
-    proc = subprocess.Popen([*_cmd(), "simulate", "paper-30x30-s2", "--gif", str(tmp_path / "run.gif"),
+    proc = subprocess.Popen([*eadfa_cmd(), "simulate", "paper-30x30-s2", "--gif", str(tmp_path / "run.gif"),
                              "--stride", "1", "--plot", str(tmp_path / "run.png"), "--json"],
                             cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(3.0)

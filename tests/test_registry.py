@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
-import sys
 import textwrap
 
 import pytest
+from conftest import eadfa_cmd
 
 from eadfa_cli import registry
 from eadfa_cli.errors import PluginError
@@ -68,8 +67,7 @@ def test_third_party_plugin_via_entry_point(tmp_path):
     grid = tmp_path / "open.txt"
     grid.write_text("\n".join(["." * 8] * 6) + "\n")
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), os.environ.get("PYTHONPATH", "")])}
-    exe = shutil.which("eadfa")
-    cmd = [exe] if exe else [sys.executable, "-c", "from eadfa_cli.cli import main; main()"]
+    cmd = eadfa_cmd()
     listing = subprocess.run([*cmd, "plugins", "--json"], capture_output=True, text=True, env=env)
     assert listing.returncode == 0, listing.stderr
     assert '"keep-ends"' in listing.stdout

@@ -5,13 +5,13 @@ from __future__ import annotations
 import json
 import math
 import os
-import shutil
 import signal
 import subprocess
 import sys
 import time
 
 import pytest
+from conftest import eadfa_cmd
 
 from eadfa_cli.sweep import SweepConfig, aggregate, cells, read_done, run_specs, run_sweep
 
@@ -27,11 +27,6 @@ seed = 5
 [grid]
 "local_planner.k_sat" = [1.0, 2.0]
 """
-
-
-def _cmd():
-    exe = shutil.which("eadfa")
-    return [exe] if exe else [sys.executable, "-c", "from eadfa_cli.cli import main; main()"]
 
 
 def _sweep(tmp_path, text=SMALL, name="small.toml"):
@@ -75,7 +70,7 @@ def test_sigkill_then_resume_loses_and_duplicates_nothing(tmp_path):
                                                                                '"sim.max_time" = 40.0'))
     out = tmp_path / "out"
     # its own process group: SIGKILL takes the sweep and its worker processes down at once
-    proc = subprocess.Popen([*_cmd(), "sweep", str(sweep_file), "--out", str(out), "--jobs", "2", "--quiet",
+    proc = subprocess.Popen([*eadfa_cmd(), "sweep", str(sweep_file), "--out", str(out), "--jobs", "2", "--quiet",
                              "--format", "json"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True)
     runs = out / "runs.jsonl"
@@ -86,7 +81,7 @@ def test_sigkill_then_resume_loses_and_duplicates_nothing(tmp_path):
     proc.wait(timeout=30)
     partial = read_done(runs)
     assert 3 <= len(partial) < 24, "the kill should land mid-sweep"
-    res = subprocess.run([*_cmd(), "sweep", str(sweep_file), "--out", str(out), "--jobs", "2", "--quiet",
+    res = subprocess.run([*eadfa_cmd(), "sweep", str(sweep_file), "--out", str(out), "--jobs", "2", "--quiet",
                           "--resume", "--format", "json"], capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
     ids = [json.loads(ln)["run_id"] for ln in runs.read_text().splitlines()]
@@ -137,7 +132,6 @@ def test_dask_gives_the_same_numbers_as_local(tmp_path):
 
 
 def test_t_quantile_matches_scipy_without_importing_it():
-    import sys
 
     from scipy.stats import t
 
