@@ -107,6 +107,9 @@ class SimConfig(_Model):
     jitter: bool = False
     jitter_pos: float = Field(0.1, ge=0, description="m")
     jitter_speed: float = Field(0.05, ge=0, lt=1, description="fraction")
+    jitter_start_pos: float = Field(0.0, ge=0, description="m, start x and y each in +-this (0: off)")
+    jitter_start_heading_deg: float = Field(0.0, ge=0, le=180, description="degrees, initial heading in +-this")
+    sensing_noise: float = Field(0.0, ge=0, description="m, std of the obstacle centres the local planner reads")
 
 
 class ObstacleConfig(_Model):

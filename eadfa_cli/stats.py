@@ -80,3 +80,108 @@ def wilson_interval(successes: int, n: int) -> tuple[float, float]:
     centre = (p + z * z / (2 * n)) / den
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
     return max(0.0, centre - half), min(1.0, centre + half)
+
+
+# ---------------------------------------------------------------------------------------------
+# Student-t tail probabilities and Welch's t-test
+
+
+def _incomplete_beta(a: float, b: float, x: float) -> float:
+    """The regularised incomplete beta function I_x(a, b), by its continued fraction (modified
+    Lentz), on the side of x where the fraction converges fast (I_x(a, b) = 1 - I_{1-x}(b, a))."""
+    if x <= 0.0:
+        return 0.0
+    if x >= 1.0:
+        return 1.0
+    if x > (a + 1.0) / (a + b + 2.0):
+        return 1.0 - _incomplete_beta(b, a, 1.0 - x)
+    log_front = a * math.log(x) + b * math.log1p(-x) - (math.lgamma(a) + math.lgamma(b) - math.lgamma(a + b))
+    tiny = 1e-300
+    c, d = 1.0, 1.0 - (a + b) * x / (a + 1.0)
+    d = 1.0 / (d if abs(d) > tiny else tiny)
+    frac = d
+    for m in range(1, 1000):
+        # the even term m (b - m) x / ((a + 2m - 1)(a + 2m)), then the odd one
+        for num in (m * (b - m) * x / ((a + 2 * m - 1) * (a + 2 * m)),
+                    -(a + m) * (a + b + m) * x / ((a + 2 * m) * (a + 2 * m + 1))):
+            d = 1.0 + num * d
+            d = 1.0 / (d if abs(d) > tiny else tiny)
+            c = 1.0 + num / c
+            c = c if abs(c) > tiny else tiny
+            frac *= c * d
+        if abs(c * d - 1.0) < 1e-15:
+            break
+    return math.exp(log_front) * frac / a
+
+
+def t_sf(t: float, df: float) -> float:
+    """P(T > t) for Student's t with ``df`` (> 0, not necessarily whole) degrees of freedom."""
+    if math.isinf(t):
+        return 0.0 if t > 0 else 1.0
+    if math.isinf(df):
+        return 0.5 * math.erfc(t / math.sqrt(2.0))
+    tail = 0.5 * _incomplete_beta(0.5 * df, 0.5, df / (df + t * t))
+    return tail if t >= 0 else 1.0 - tail
+
+
+def t_quantile(q: float, df: float) -> float:
+    """The ``q`` quantile (0.5 <= q < 1) of Student's t with ``df`` degrees of freedom, by
+    bisection on :func:`t_sf` (whole df up to 30 at q = 0.975 agree with :func:`t975`)."""
+    if not 0.5 <= q < 1.0:
+        raise ValueError(f"t_quantile takes 0.5 <= q < 1, got {q}")
+    tail = 1.0 - q
+    lo, hi = 0.0, 1.0
+    while t_sf(hi, df) > tail:
+        lo, hi = hi, 2.0 * hi
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if t_sf(mid, df) > tail:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo < 1e-12 * max(1.0, hi):
+            break
+    return 0.5 * (lo + hi)
+
+
+ALPHA = 0.05  # the significance level of every "indistinguishable" verdict
+
+
+@dataclass(frozen=True)
+class Difference:
+    """Welch's two-sample t-test of mean(a) - mean(b): the difference, its 95 % CI half-width,
+    t, the Welch-Satterthwaite degrees of freedom and the two-sided p-value."""
+
+    diff: float
+    ci95: float
+    t: float
+    df: float
+    p: float
+    n_a: int
+    n_b: int
+
+    @property
+    def significant(self) -> bool:
+        """The difference is not zero at ALPHA (two-sided): its 95 % CI excludes 0."""
+        return self.p < ALPHA
+
+
+def welch(a: Sequence[float], b: Sequence[float]) -> Difference | None:
+    """Welch's t-test of mean(a) vs mean(b) (None when a sample is empty).
+
+    A sample of one value has variance 0: it is taken as exact (a deterministic cell, or a bound
+    to test a mean against). When both variances are 0 the difference is exact: p = 1 if it is
+    0, else p = 0."""
+    sa, sb = summarise(a), summarise(b)
+    if sa is None or sb is None:
+        return None
+    va, vb = sa.std ** 2 / sa.n, sb.std ** 2 / sb.n  # the squared standard errors of the means
+    diff = sa.mean - sb.mean
+    se2 = va + vb
+    if se2 == 0.0:
+        return Difference(diff, 0.0, 0.0 if diff == 0 else math.copysign(math.inf, diff), math.inf,
+                          1.0 if diff == 0 else 0.0, sa.n, sb.n)
+    df = se2 ** 2 / sum(v ** 2 / (n - 1) for v, n in ((va, sa.n), (vb, sb.n)) if v > 0)
+    se = math.sqrt(se2)
+    t = diff / se
+    return Difference(diff, t_quantile(0.975, df) * se, t, df, min(1.0, 2.0 * t_sf(abs(t), df)), sa.n, sb.n)

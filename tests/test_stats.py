@@ -49,3 +49,68 @@ def test_wilson_interval_by_hand():
     assert wilson_interval(5, 5) == pytest.approx((0.565517535, 1.0), abs=1e-6)
     assert Z975 ** 2 == pytest.approx(3.8414588, abs=1e-7)
     assert wilson_interval(0, 0) == (0.0, 0.0)
+
+
+def test_t_tail_against_closed_forms():
+    from eadfa_cli.stats import t_sf
+
+    # df = 1 is the Cauchy distribution: P(T > t) = 1/2 - atan(t) / pi
+    for t in (0.0, 0.5, 1.0, 3.0, -2.0):
+        assert t_sf(t, 1) == pytest.approx(0.5 - math.atan(t) / math.pi, abs=1e-13)
+    # df = 2: P(T > t) = 1/2 - t / (2 sqrt(t^2 + 2))
+    for t in (0.0, 0.7, 2.0, 9.0, -1.3):
+        assert t_sf(t, 2) == pytest.approx(0.5 - t / (2 * math.sqrt(t * t + 2)), abs=1e-13)
+    assert t_sf(math.inf, 3) == 0.0 and t_sf(-math.inf, 3) == 1.0
+    assert t_sf(1.959963984540054, math.inf) == pytest.approx(0.025, abs=1e-12)
+
+
+def test_t_quantile_agrees_with_the_table_and_refuses_the_lower_half():
+    from eadfa_cli.stats import t_quantile
+
+    for df in range(1, 31):
+        assert t_quantile(0.975, df) == pytest.approx(t975(df), abs=1e-9)
+    # df = 2 inverts in closed form: t = (2p - 1) / sqrt(2 p (1 - p)) at p = 0.975
+    assert t_quantile(0.975, 2) == pytest.approx(0.95 / math.sqrt(2 * 0.975 * 0.025), abs=1e-9)
+    with pytest.raises(ValueError):
+        t_quantile(0.2, 3)
+
+
+def test_welch_by_hand():
+    from eadfa_cli.stats import welch
+
+    # a = [1, 2, 3], b = [4, 5, 6]: means 2 and 5, variances 1 and 1; se^2 = 1/3 + 1/3 = 2/3,
+    # t = -3 / sqrt(2/3) = -3.6742346; df = (2/3)^2 / ((1/3)^2/2 + (1/3)^2/2) = 4. With
+    # u = t^2 / (t^2 + 4), P(|T| > |t|) = 1 - sqrt(u) (1 + (1 - u) / 2) for df = 4: 0.0213116
+    d = welch([1.0, 2.0, 3.0], [4.0, 5.0, 6.0])
+    t = -3 / math.sqrt(2 / 3)
+    u = t * t / (t * t + 4)
+    assert (d.diff, d.n_a, d.n_b) == (-3.0, 3, 3) and d.df == pytest.approx(4.0, abs=1e-12)
+    assert d.t == pytest.approx(t, abs=1e-12)
+    assert d.p == pytest.approx(1 - math.sqrt(u) * (1 + (1 - u) / 2), abs=1e-12)
+    assert d.p == pytest.approx(0.0213116411, abs=1e-9) and d.significant
+    # the CI of the difference: t975(4) * sqrt(2/3) = 2.7764451 * 0.8164966
+    assert d.ci95 == pytest.approx(2.7764451052 * math.sqrt(2 / 3), abs=1e-9)
+    # unequal sizes and variances: a = [1, 3] (var 2), b = [2, 2, 2, 6] (var 4): se^2 = 1 + 1 = 2,
+    # t = (2 - 3) / sqrt(2); df = 4 / (1/1 + 1/3) = 3
+    d = welch([1.0, 3.0], [2.0, 2.0, 2.0, 6.0])
+    assert d.diff == -1.0 and d.df == pytest.approx(3.0, abs=1e-12) and d.t == pytest.approx(-1 / math.sqrt(2))
+    assert not d.significant and d.ci95 == pytest.approx(3.1824463053 * math.sqrt(2), abs=1e-9)
+
+
+def test_welch_against_scipy_and_the_degenerate_cases():
+    from scipy.stats import ttest_1samp, ttest_ind
+
+    from eadfa_cli.stats import welch
+
+    a, b = [1.2, 2.5, 3.1, 0.7, 2.2], [4.0, 5.0, 6.5, 2.0]
+    d, ref = welch(a, b), ttest_ind(a, b, equal_var=False)
+    assert d.t == pytest.approx(ref.statistic, abs=1e-12) and d.p == pytest.approx(ref.pvalue, abs=1e-10)
+    assert d.df == pytest.approx(ref.df, abs=1e-10)
+    # a mean against a bound: the bound is a sample of one exact value, the one-sample t-test
+    d, ref = welch([1.0, 2.0, 3.0], [1.0]), ttest_1samp([1.0, 2.0, 3.0], 1.0)
+    assert d.p == pytest.approx(ref.pvalue, abs=1e-10) and d.df == 2.0
+    # no spread on either side: exact, distinguishable unless equal
+    same, apart = welch([3.0, 3.0, 3.0], [3.0]), welch([2.0, 2.0], [3.0])
+    assert (same.p, same.diff, same.significant) == (1.0, 0.0, False)
+    assert (apart.p, apart.diff, apart.significant) == (0.0, -1.0, True)
+    assert welch([], [1.0]) is None

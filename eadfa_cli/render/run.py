@@ -33,6 +33,7 @@ def recorded_obstacles(record: dict, scn):
 def explain_step(record: dict, scn, grid, k: int):
     """Re-evaluate step k exactly as the run did: (Decision, Explanation, trajectories)."""
     from ..local_planner import LocalPlanner
+    from ..sim.perturb import sensed_at
 
     s = record["steps"]
     n = len(s["t"])
@@ -42,7 +43,7 @@ def explain_step(record: dict, scn, grid, k: int):
         raise ConfigError(f"step {k} is outside the run (0..{n - 1})", source="--step")
     lp = LocalPlanner(scn.local_planner, scn.robot, grid)
     goal = (float(s["goal_x"][k]), float(s["goal_y"][k]))
-    dyn = recorded_obstacles(record, scn).states(float(s["t"][k]))
+    dyn = sensed_at(scn.sim, record["seed"], recorded_obstacles(record, scn).states(float(s["t"][k])), k)
     return lp.explain(step_state(record, k), goal, tuple(scn.goal), dyn, (float(s["rho_x"][k]), float(s["rho_y"][k])))
 
 
@@ -92,6 +93,7 @@ def write_gif(record: dict, scn, grid, path, stride: int = 5, fps: float = 10.0,
     from matplotlib.patches import Circle, Rectangle
 
     from ..local_planner import LocalPlanner
+    from ..sim.perturb import sensed_at
 
     s = record["steps"]
     n = len(s["t"])

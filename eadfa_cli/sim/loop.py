@@ -19,6 +19,7 @@ from ..types import Grid
 from .clocks import ProgressClocks
 from .contacts import ContactCounter
 from .goals import LocalGoalTracker, grid_with_obstacles
+from .perturb import obstacle_sensor, start_pose
 from .stepper import Stepper
 
 
@@ -47,14 +48,15 @@ def initial_heading(lp_cfg, start, path: np.ndarray, target) -> float:
 
 def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) -> RunResult:
     """One run of the scenario on ``grid`` (the map as planned on); ``seed`` overrides
-    ``sim.seed`` (it drives the obstacles' jitter)."""
+    ``sim.seed`` (it drives the obstacles' jitter, and the start and sensing perturbations of
+    ``sim/perturb.py`` when they are on)."""
     seed = scn.sim.seed if seed is None else seed
     lp_cfg, sim, robot = scn.local_planner, scn.sim, scn.robot
     warm_kernels()
     t_wall0 = time.perf_counter()
-    result = plan(grid, scn.start, scn.goal, scn.global_planner, robot, field=field_)
+    x, y, heading_jitter = start_pose(sim, scn.start, seed)  # the start itself unless sim.jitter_start_* > 0
+    result = plan(grid, (x, y), scn.goal, scn.global_planner, robot, field=field_)
     target = (float(scn.goal[0]), float(scn.goal[1]))
-    x, y = float(scn.start[0]), float(scn.start[1])
     obstacles = build_obstacles(scn.obstacles, seed, sim.jitter, sim.jitter_pos, sim.jitter_speed)
     planner = LocalPlanner(lp_cfg, robot, grid)
 
@@ -71,8 +73,10 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
 
     tracker = LocalGoalTracker(result.final.points, grid, lp_cfg, replanner)
     n_steps_max = int(math.ceil(sim.max_time / lp_cfg.dt))
-    stepper = Stepper(planner, grid, obstacles, x, y, initial_heading(lp_cfg, (x, y), tracker.path, target),
+    stepper = Stepper(planner, grid, obstacles, x, y,
+                      initial_heading(lp_cfg, (x, y), tracker.path, target) + heading_jitter,
                       min(n_steps_max, 4096), sim.pause_radius)
+    stepper.sense = obstacle_sensor(sim, seed)  # what decide() reads of the squares (sim.sensing_noise)
     d_target = math.hypot(target[0] - x, target[1] - y)
     clocks = ProgressClocks(sim, lp_cfg.dt, x, y, d_target)
     contacts = ContactCounter(sim.moving_threshold)

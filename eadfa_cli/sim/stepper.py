@@ -12,6 +12,7 @@ from ..kernels.layouts import STEP
 from ..local_planner import LocalPlanner
 from ..obstacles import MovingObstacles
 from ..types import Grid
+from .perturb import exact
 
 
 class Stepper:
@@ -33,6 +34,7 @@ class Stepper:
         self.x, self.y, self.theta, self.v, self.w = x, y, theta, 0.0, 0.0
         self.rho_point = (x, y)  # the end of the trajectory chosen last (the robot itself at first)
         self.dyn = obstacles.states(0.0)
+        self.sense = exact  # the squares as the planner reads them: perturb.obstacle_sensor sets a noisy one
         self.record = np.zeros(max(1, capacity), STEP)
         self.steps = 0
         self.busy_s = 0.0  # wall time spent in the steps
@@ -51,7 +53,7 @@ class Stepper:
         if i == len(self.record):
             self.record = np.concatenate([self.record, np.zeros(len(self.record), STEP)])
         x, y, th = self.x, self.y, self.theta
-        dec = self.planner.decide((x, y, th, self.v, self.w), goal, target, self.dyn, self.rho_point)
+        dec = self.planner.decide((x, y, th, self.v, self.w), goal, target, self.sense(self.dyn), self.rho_point)
         t_next = (i + 1) * self.dt
         nx, ny, nth, gap_static, gap_dynamic, self.near = self._advance(
             *self.map_args, self.radius, x, y, th, dec.v, dec.w, self.dt, self.obstacles.motions,
