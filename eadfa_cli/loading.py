@@ -106,15 +106,33 @@ def parse_override(item: str) -> tuple[list[str], Any]:
     return key.split("."), parsed
 
 
-def apply_override(data: dict, keys: list[str], value: Any) -> None:
-    node = data
-    for k in keys[:-1]:
+def apply_override(data: dict, keys: list[str], value: Any, item: str = "") -> None:
+    """Set ``data[k0][k1]...`` = value, making tables on the way. A key that meets a list is an
+    index into it (``obstacles.2.start_time``: the third obstacle's start time); the entry must
+    exist. ``item`` (the ``--set`` text) names the source of an error."""
+    node: Any = data
+    for i, k in enumerate(keys):
+        last = i == len(keys) - 1
+        if isinstance(node, list):
+            where = ".".join(keys[:i])
+            if not k.isdigit() or int(k) >= len(node):
+                raise ConfigError(f"{where}: {k!r} is not an index of its {len(node)} entries "
+                                  f"(0..{len(node) - 1})", source=f"--set {item}" if item else "--set")
+            if last:
+                node[int(k)] = value
+            else:
+                if not isinstance(node[int(k)], (dict, list)):
+                    node[int(k)] = {}
+                node = node[int(k)]
+            continue
+        if last:
+            node[k] = value
+            break
         nxt = node.get(k)
-        if not isinstance(nxt, dict):
+        if not isinstance(nxt, (dict, list)):
             nxt = {}
             node[k] = nxt
         node = nxt
-    node[keys[-1]] = value
 
 
 # ---------------------------------------------------------------------------------------------
@@ -199,7 +217,7 @@ def load_scenario(ref: str | None = None, overrides: list[str] | tuple[str, ...]
     if extra:
         data = deep_merge(data, extra, sources, "command line")
     for item, keys, value in parsed:
-        apply_override(data, keys, value)
+        apply_override(data, keys, value, item)
         sources[".".join(keys)] = f"--set {item}"
     try:
         scenario = Scenario.model_validate(data)

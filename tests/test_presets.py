@@ -4,6 +4,7 @@ sit in the resolution order, and that an installed package ships them."""
 from __future__ import annotations
 
 import fnmatch
+import re
 import tomllib
 
 import pytest
@@ -106,3 +107,16 @@ def test_the_package_ships_every_bundled_config():
     missing = [f for f in files if not any(fnmatch.fnmatch(f, pat) and f.count("/") == pat.count("/")
                                            for pat in patterns)]
     assert missing == []
+
+
+def test_a_set_key_indexes_into_a_list():
+    scn, _ = load_scenario("paper-30x30-s2", ["obstacles.2.start_time=3.5",
+                                              "obstacles.3.points=[[15.6, 12.0], [15.6, 13.0]]"])
+    assert scn.obstacles[2].start_time == 3.5 and scn.obstacles[3].points == [(15.6, 12.0), (15.6, 13.0)]
+    assert scn.obstacles[1].start_time == 0.0 and scn.obstacles[2].name == "corr-1"  # the rest as the file has it
+    for bad, says in (("obstacles.8.start_time=1", "'8' is not an index of its 8 entries (0..7)"),
+                      ("obstacles.first.start_time=1", "'first' is not an index"),
+                      ("obstacles.2.start_tim=1", "obstacles.2.start_tim: unknown key")):
+        with pytest.raises(ConfigError, match=re.escape(says)) as err:
+            load_scenario("paper-30x30-s2", [bad])
+        assert f"--set {bad}" in str(err.value)
