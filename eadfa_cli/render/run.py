@@ -93,7 +93,6 @@ def write_gif(record: dict, scn, grid, path, stride: int = 5, fps: float = 10.0,
     from matplotlib.patches import Circle, Rectangle
 
     from ..local_planner import LocalPlanner
-    from ..sim.perturb import sensed_at
 
     s = record["steps"]
     n = len(s["t"])

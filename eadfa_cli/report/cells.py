@@ -16,6 +16,8 @@ from .text import axis_value_text, short_key
 SAFETY_FORM = "local_planner.safety_form"
 
 # the aggregate row's keys that are not swept keys
+# record keys that say nothing of what a run did: its identity, seed and wall times
+_NOT_THE_RUN = {"run_id", "cell_id", "seed", "config_hash", "version", "compute_s", "step_ms"}
 _ROW_COUNTS = {"n", "success_rate", "clean_success_rate", "errors", "outcomes"}
 
 
@@ -89,6 +91,34 @@ class CellSum:
 
     def hashes(self) -> list[str]:
         return sorted({str(r["config_hash"]) for r in self.records if r.get("config_hash")})
+
+    def signature(self, rec: dict) -> str:
+        """What a run did, without its seed, its wall times or the cell's own keys: two runs
+        with one signature are the same run."""
+        return json.dumps({k: v for k, v in rec.items() if k not in _NOT_THE_RUN and k not in self.key},
+                          sort_keys=True)
+
+    @property
+    def deterministic(self) -> bool:
+        """Every seed of the cell gave the same run (the jitter does not reach its planner): the
+        cell is one run, whatever its count of seeds."""
+        ok = self.ok
+        return len(ok) > 1 and len({self.signature(r) for r in ok}) == 1
+
+    @property
+    def samples(self) -> list[dict]:
+        """The cell's distinct runs as a sample: its one run when deterministic, else every run."""
+        return self.ok[:1] if self.deterministic else self.ok
+
+    def identical_to(self, other: CellSum) -> bool:
+        """The two cells are the same runs, seed by seed."""
+        a = {r["seed"]: self.signature(r) for r in self.ok}
+        b = {r["seed"]: other.signature(r) for r in other.ok}
+        return bool(a) and a == b
+
+    def runs_text(self) -> str:
+        """The run count, and ``(1 distinct)`` for a deterministic cell."""
+        return f"{self.n} (1 distinct)" if self.deterministic else str(self.n)
 
 
 def row_key(row: dict) -> str:

@@ -36,13 +36,14 @@ def cells_table(sums: list[CellSum], sw: SweepConfig) -> list[str]:
     keys = ["scenario", "planner", *sw.grid, *sw.zip]
     head = [short_key(k) for k in keys] + ["runs", "reached", "clean", "contacts (total, mean/run)",
                                            "length m (all)", "length m (reached)", "travel time s (reached)",
-                                           "avg speed m/s", "min gap m", "outcomes", "errors", "config hash"]
+                                           "avg speed m/s (all)", "closest gap m (min)", "outcomes", "errors",
+                                           "config hash"]
     body = []
     for s in sums:
         body.append([axis_value_text(s.key.get(k)) for k in keys] + [
-            str(s.n), f"{s.reached}/{s.n}", f"{s.clean}/{s.n}", contacts_text(s.contacts()),
+            s.runs_text(), f"{s.reached}/{s.n}", f"{s.clean}/{s.n}", contacts_text(s.contacts()),
             mean_ci_text(*s.all_runs_metric("length")), mean_ci_text(*s.reached_metric("length")),
             mean_ci_text(*s.reached_metric("travel_time"), 1), mean_ci_text(*s.all_runs_metric("avg_speed"), 4),
-            mean_ci_text(*s.all_runs_metric("min_gap"), 3), outcomes_text(s.outcomes),
+            f"{s.closest:.3f}" if s.closest is not None else "—", outcomes_text(s.outcomes),
             str(s.row.get("errors", 0)), ", ".join(s.hashes()) or "—"])
     return text_table(head, body)

@@ -20,10 +20,3 @@ def paper_rows(sweep: str) -> dict[str, dict[str, Any]]:
     """The paper's table rows for a bundled sweep, in the file's order ({} for any other sweep)."""
     return dict(_paper().get(sweep, {}).get("rows", {}))
 
-
-def paper_claim(sweep: str, claim_id: str) -> str:
-    """The paper's figure for one claim (a KeyError names a claim id the data file lacks)."""
-    claims = _paper()[sweep]["claims"]
-    if claim_id not in claims:
-        raise KeyError(f"{PAPER_FILE} has no [{sweep}.claims] {claim_id!r}")
-    return claims[claim_id]

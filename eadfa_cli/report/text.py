@@ -55,3 +55,15 @@ def contacts_text(contacts: list[int]) -> str:
 
 def missing_cell(what: str) -> str:
     return f"the sweep has no {what} cell"
+
+
+#: how a swept key's value names a cell in a claim's figures
+_CELL_NAMES = {"planner": "{}", "local_planner.k_sat": "{}×", "local_planner.weighting": "{}"}
+
+
+def cell_name(selector: dict[str, Any], scenario: str = "") -> str:
+    """A cell as a claim names it: ``dwa``, ``2×``, ``adaptive-2`` (its scenario left out when it is
+    the claim's own)."""
+    parts = [_CELL_NAMES.get(k, short_key(k) + "={}").format(axis_value_text(v))
+             for k, v in selector.items() if not (k == "scenario" and (not scenario or v == scenario))]
+    return ", ".join(parts) or str(selector.get("scenario", ""))

@@ -18,54 +18,97 @@ from .cells import CellSum
 
 Source = Literal["paper", "ours"]
 SOURCES: tuple[Source, ...] = ("paper", "ours")
+INDISTINGUISHABLE, NOT_MEASURED = "indistinguishable", "not measured"
+#: a verdict: the claim holds, does not hold, the runs cannot tell (the stated test finds no
+#: difference at alpha = 0.05), or nothing of ours measures it
+HOLDS: tuple[bool | str, ...] = (True, False, INDISTINGUISHABLE, NOT_MEASURED)
+WORDS = {True: "holds", False: "does not hold", INDISTINGUISHABLE: "indistinguishable",
+         NOT_MEASURED: "not measured"}
 
 
 @dataclass(frozen=True)
 class Verdict:
-    """One claim checked against one group of cells.
+    """One claim judged on one group of cells.
 
-    ``holds`` is None when the claim could not be evaluated (the sweep has no cell for it), never
-    a guess. ``source`` says whose claim it is: the paper's, or one of our own targets (such as the
-    acceptance test of ea-dfa+), which are counted apart from the paper's."""
+    ``holds`` is True, False, ``"indistinguishable"`` or ``"not measured"`` (None is taken as
+    not measured: the sweep has no cell for it), never a guess; ``reason`` says why when it is
+    not True. ``source`` says whose claim it is: the paper's, or one of our own targets (such as
+    the acceptance test of ea-dfa+), counted apart from the paper's."""
 
     claim: str
     group: str
-    holds: bool | None
-    figures: str  # the figures the verdict was computed from
+    holds: bool | str | None
+    figures: str  # our value: the figures the verdict was computed from
     paper: str = ""  # the paper's own figure for the claim
     source: Source = "paper"
+    id: str = ""
+    scenario: str = ""
+    metric: str = ""
+    comparison: str = ""
+    ci: list[float] | None = None  # the 95 % interval of our value (of the difference, for two cells)
+    n: int | None = None  # the runs behind our value (the smallest sample of the cells compared)
+    reason: str = ""
+    note: str = ""  # small samples, deterministic or identical cells
+    test: str = ""
+    p: float | None = None  # the test's p-value, when one ran
+    where: str = ""  # where the paper says it
 
     def __post_init__(self) -> None:
         if self.source not in SOURCES:
             raise ValueError(f"a verdict's source is one of {SOURCES}, not {self.source!r}")
+        if self.holds is None:
+            object.__setattr__(self, "holds", NOT_MEASURED)
+        if not any(self.holds is h or (isinstance(h, str) and self.holds == h) for h in HOLDS):
+            raise ValueError(f"a verdict holds {HOLDS}, not {self.holds!r}")
 
     @property
     def word(self) -> str:
-        return {True: "holds", False: "does not hold", None: "not evaluated"}[self.holds]
+        return WORDS[self.holds]
+
+    @property
+    def anchor(self) -> str:
+        """The verdict's anchor in a Markdown page."""
+        slug = "".join(ch if ch.isalnum() else "-" for ch in f"{self.id or self.claim}-{self.group}".lower())
+        return "-".join(filter(None, slug.split("-")))
 
     def line(self) -> str:
         g = f" [{self.group}]" if self.group else ""
         p = f" · paper: {self.paper}" if self.paper else ""
-        return f"- **{self.word}** — {self.claim}{g}: {self.figures}{p}"
+        why = f" — **why:** {self.reason}" if self.reason and self.holds is not True else ""
+        note = f" ({self.note})" if self.note else ""
+        return f"- <a id=\"{self.anchor}\"></a>**{self.word}** — {self.claim}{g}: {self.figures}{p}{why}{note}"
+
+    def as_json(self) -> dict:
+        """The verdict as verdicts.json writes it."""
+        out = {"id": self.id, "claim": self.claim, "source": self.source, "where": self.where,
+               "scenario": self.scenario, "group": self.group, "metric": self.metric,
+               "comparison": self.comparison, "paper_value": self.paper, "our_value": self.figures,
+               "ci": self.ci, "n": self.n, "holds": self.holds, "test": self.test, "p": self.p}
+        if self.holds is not True:
+            out["reason"] = self.reason
+        if self.note:
+            out["note"] = self.note
+        return out
 
 
 def count_text(verdicts: list[Verdict]) -> str:
-    held = sum(1 for v in verdicts if v.holds is True)
-    failed = sum(1 for v in verdicts if v.holds is False)
-    unknown = sum(1 for v in verdicts if v.holds is None)
-    return f"{held} hold, {failed} do not hold, {unknown} not evaluated"
+    counts = {h: sum(1 for v in verdicts if v.holds is h or (isinstance(h, str) and v.holds == h)) for h in HOLDS}
+    return (f"{counts[True]} hold, {counts[False]} do not hold, {counts[INDISTINGUISHABLE]} indistinguishable, "
+            f"{counts[NOT_MEASURED]} not measured")
 
 
 def verdict_summary(verdicts: list[Verdict]) -> list[str]:
-    """The count line over all verdicts and, when the report checks our own targets too, the
-    count per source, so the paper's claims can be read apart from ours."""
-    lines = [count_text(verdicts) + "."]
-    present = [src for src in SOURCES if any(v.source == src for v in verdicts)]
-    if len(present) > 1:
-        names = {"paper": "Of the paper's claims", "ours": "of our own targets"}
-        lines += ["", "; ".join(f"{names[src]}: {count_text([v for v in verdicts if v.source == src])}"
-                                for src in present) + "."]
-    return lines
+    """The headline: the paper's claims only; our own targets on a line of their own."""
+    paper = [v for v in verdicts if v.source == "paper"]
+    ours = [v for v in verdicts if v.source == "ours"]
+    lines = []
+    if paper:
+        claims = len({v.id or v.claim for v in paper})
+        lines.append(f"**The paper's claims** ({claims} claims, {len(paper)} verdicts): {count_text(paper)}.")
+    if ours:
+        lines += ["" if paper else None, f"Our own targets, not counted above ({len(ours)} verdicts): "
+                                         f"{count_text(ours)}."]
+    return [x for x in lines if x is not None]
 
 
 @dataclass

@@ -19,8 +19,20 @@ from .verdicts import SECTIONS, Section, verdict_summary
 DEFINITIONS = (
     "Definitions: *reached* = the run reached the Target; *clean* = reached with 0 contacts (a run that "
     "did not reach never counts as collision-free); *contacts* = static + dynamic contact events; "
-    "travel time and length are compared over reached runs only; average speed and minimum gap over all "
-    "runs. ± is the 95 % Student-t CI of the mean; rate error bars in the plots are 95 % Wilson intervals."
+    "length, travel time, compute time and average speed are means over the runs that reached the Target; "
+    "the closest gap is the minimum over a cell's runs. ± is the 95 % Student-t CI of the mean; rate error "
+    "bars in the plots are 95 % Wilson intervals."
+)
+
+
+VERDICT_RULES = (
+    "How a claim is judged (`eadfa_cli/report/judge.py`; the claims are data, `eadfa_cli/report/claims.toml`): "
+    "two cells, or an order of cells, by Welch's t-test of the difference of their means at alpha = 0.05 "
+    "(no significant difference: *indistinguishable*; identical cells are the same runs and indistinguishable); "
+    "a mean against a bound by the one-sample t-test; \"no collision\", \"every run\", \"never\" on the exact "
+    "counts (one run refutes them). Means are over the runs that reached the Target for length, times, speed "
+    "and the excess over the global path, over all runs for contacts and outcomes. A cell whose seeds all "
+    "gave the same run counts as one run (n = 1); a verdict on fewer than 10 runs says so."
 )
 
 
@@ -112,11 +124,21 @@ def write_report(out_dir: Path) -> Path:
 
     writer = SECTIONS.get(sw.name)
     section = writer(sums, sw, out_dir) if writer else Section(plots=generic_plots(out_dir, sums, sw))
+    if section.verdicts:  # the headline first: the paper's claims only, our own targets apart
+        at = lines.index("## Sweep")
+        lines[at:at] = ["## Verdicts in short", "", *verdict_summary(section.verdicts), "",
+                      "Every verdict, with its figures and, when it does not hold, why: "
+                      "[Verdicts](#verdicts-computed-from-the-runs); as data: `verdicts.json`.", ""]
     lines += section.lines
-    if writer:
-        lines += ["## Verdicts (computed from the runs)", "", *verdict_summary(section.verdicts), ""]
-        lines += [v.line() for v in section.verdicts]
-        lines.append("")
+    if section.verdicts:
+        lines += ["## Verdicts (computed from the runs)", "", VERDICT_RULES, "", *verdict_summary(section.verdicts), ""]
+        for source, title in (("paper", "### The paper's claims"), ("ours", "### Our own targets")):
+            mine = [v for v in section.verdicts if v.source == source]
+            if mine:
+                lines += [title, "", *(v.line() for v in mine), ""]
+        atomic_write_text(out_dir / "verdicts.json",
+                          json.dumps([v.as_json() for v in section.verdicts], indent=1, ensure_ascii=False) + "\n",
+                          "report")
     lines += ["## Cells", "", *cells_table(sums, sw), ""]
     if section.plots:
         lines += ["## Plots", ""]
