@@ -194,7 +194,10 @@ def run_sweep(sw: SweepConfig, out_dir: Path, jobs: int, resume: bool, dask: str
     done = read_done(runs_path) if resume else {}
     wanted = {s.run_id for s in specs}
     todo = [s for s in specs if s.run_id not in done]
-    atomic_write_text(meta, json.dumps({"sweep": sw.model_dump(mode="json"), "runs": len(specs)}, indent=2))
+    from .provenance import source_commit
+
+    atomic_write_text(meta, json.dumps({"sweep": sw.model_dump(mode="json"), "runs": len(specs),
+                                        "commit": source_commit()}, indent=2))
     with runs_path.open("a", encoding="utf-8") as f:
         for rec in _executor(todo, jobs, dask):
             f.write(json.dumps(rec) + "\n")

@@ -154,7 +154,7 @@ METRIC_LABEL = {
     "travel_time": "travel time of reached runs [s]",
     "length": "path length of reached runs [m]",
     "avg_speed": "average speed [m/s]",
-    "min_gap": "minimum gap [m]",
+    "min_gap": "mean of the runs' minimum gaps [m]",
 }
 
 

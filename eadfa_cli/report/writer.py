@@ -36,6 +36,15 @@ VERDICT_RULES = (
 )
 
 
+def sweep_commit(out_dir: Path) -> str | None:
+    """The source commit ``sweep.json`` recorded (None: not recorded, or not a git checkout)."""
+    try:
+        meta = json.loads((Path(out_dir) / "sweep.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return meta.get("commit") if isinstance(meta, dict) and isinstance(meta.get("commit"), str) else None
+
+
 def read_sweep_folder(out_dir: Path) -> tuple[SweepConfig, list[dict]]:
     """The sweep config of ``sweep.json`` and the records of ``runs.jsonl`` (the last line of a run
     wins; a torn last line is skipped, never cut: the report only reads)."""
@@ -58,7 +67,8 @@ def _version(package: str) -> str:
         return "?"
 
 
-def _header(sw: SweepConfig, records: list[dict], expected: int, cells_with_runs: int) -> list[str]:
+def _header(sw: SweepConfig, records: list[dict], expected: int, cells_with_runs: int,
+            commit: str | None = None) -> list[str]:
     """The sweep's identity: what was swept, which runs exist, which versions wrote them."""
     from .. import __version__
 
@@ -90,6 +100,7 @@ def _header(sw: SweepConfig, records: list[dict], expected: int, cells_with_runs
         ["zip", ", ".join(f"`{k}` = {json.dumps(v)}" for k, v in sw.zip.items()) or "—"],
         ["sweep config sha256[:16]", f"`{sweep_hash}`"],
         ["eadfa version of the runs", ", ".join(versions) or "—"],
+        ["source commit of the sweep", f"`{commit}`" if commit else "— (not a git checkout)"],
         ["run config hashes", f"{len(hashes)} distinct (per cell in the cells table)"],
         ["report written by", f"eadfa {__version__}, Python {platform.python_version()}, "
                               f"numpy {_version('numpy')}, numba {_version('numba')}, "
@@ -111,7 +122,7 @@ def write_report(out_dir: Path) -> Path:
     records = [r for r in records if r["run_id"] in wanted]
     sums = summarise_cells(records, sw)
 
-    lines = _header(sw, records, len(wanted), len(sums))
+    lines = _header(sw, records, len(wanted), len(sums), sweep_commit(out_dir))
     if len(records) < len(wanted):
         lines += [f"**Incomplete sweep:** {len(wanted) - len(records)} runs missing "
                   "(continue it with `--resume`).", ""]
