@@ -111,3 +111,30 @@ def test_counts_and_bounds():
     assert judge(close, [_cell({"planner": "a"}, runs)], "g").holds is True
     runs = [{"length": 20.6 + 0.001 * i} for i in range(10)]
     assert judge(close, [_cell({"planner": "a"}, runs)], "g").holds is False
+
+
+def test_the_reproduction_page_links_every_failing_verdict_to_its_reason(tmp_path, cli):
+    dirs = []
+    for sweep in ("table4-saturation", "table5-strategies"):
+        sw = load_sweep(sweep).model_copy(update={"runs": 2})
+        from synthetic import write_sweep
+
+        dirs.append(str(write_sweep(tmp_path / sweep, sw, lambda c, seed: {"length": 20.0 + 0.1 * seed})))
+    page = tmp_path / "docs" / "reproduction.md"
+    page.parent.mkdir()
+    code, out, err = cli("report", *dirs, "--reproduction", str(page))
+    assert code == 0, err
+    assert out.splitlines() == [f"{d}/report.md" for d in dirs] + [str(page)]
+    text = page.read_text()
+    assert text.startswith("# The paper's claims, reproduced") and "Measured at commit" in text
+    vs = [v for d in dirs for v in verdicts(tmp_path / d).values()]
+    for v in vs:  # every claim is in the table; each one that does not hold links to its reason
+        assert v["claim"] in text
+    import re
+
+    links = set(re.findall(r"\]\(#([a-z0-9-]+)\)", text))
+    anchors = set(re.findall(r'<a id="([a-z0-9-]+)"></a>', text))
+    assert links <= anchors
+    assert sum(1 for v in vs if v["holds"] is not True) == len(anchors - {"table4-saturation", "table5-strategies"})
+    code, _, err = cli("report", str(tmp_path), "--reproduction", str(page))
+    assert code == 2 and "sweep.json" in err

@@ -1,8 +1,11 @@
-"""Write DIR/report.md (+ plots) for a sweep folder: our aggregated figures, and for the bundled
-paper sweeps (table4-saturation, table5-strategies, compare) the paper's own numbers beside ours
-with a verdict computed from the runs for each of the paper's claims.
+"""Write DIR/report.md (+ plots, verdicts.json) for each sweep folder: our aggregated figures, and
+for the bundled paper sweeps (table4-saturation, table5-strategies, compare) the paper's own
+numbers beside ours with a verdict computed from the runs for each of the paper's claims
+(eadfa_cli/report/claims.toml). With --reproduction FILE, also one page of every claim of the
+folders given, with the commit the runs were made at.
 
   eadfa sweep table5-strategies --out out/t5 && eadfa report out/t5
+  eadfa report out/compare out/t4 out/t5 --reproduction docs/reproduction.md
 """
 
 from __future__ import annotations
@@ -14,11 +17,18 @@ import typer
 
 
 def report(
-    out_dir: Annotated[str, typer.Argument(metavar="DIR", help="A sweep's --out folder (runs.jsonl, sweep.json).")],
+    out_dirs: Annotated[list[str], typer.Argument(metavar="DIR", help="Sweep --out folders (runs.jsonl, sweep.json).")],
+    reproduction: Annotated[str | None, typer.Option(
+        "--reproduction", metavar="FILE",
+        help="Also write the reproduction page (Markdown) of the folders' verdicts to FILE.")] = None,
 ) -> int:
     """Write DIR/report.md with plots, the paper's numbers and computed verdicts."""
     from ..report import write_report
 
-    path = write_report(Path(out_dir))
-    print(path)
+    for d in out_dirs:
+        print(write_report(Path(d)))
+    if reproduction:
+        from ..report.reproduction import write_reproduction
+
+        print(write_reproduction([Path(d) for d in out_dirs], Path(reproduction)))
     return 0

@@ -16,7 +16,7 @@ over all runs. Means carry a 95 % Student-t CI, rates a 95 % Wilson interval.
 """
 
 # importing a section module registers its section
-from . import compare, gain_scan, table4, table5  # noqa: F401
+from . import compare, gain_scan, sensitivity, table4, table5  # noqa: F401
 from .verdicts import SECTIONS, Section, Verdict, sweep_section
 from .writer import write_report
 
