@@ -138,3 +138,20 @@ def test_the_reproduction_page_links_every_failing_verdict_to_its_reason(tmp_pat
     assert sum(1 for v in vs if v["holds"] is not True) == len(anchors - {"table4-saturation", "table5-strategies"})
     code, _, err = cli("report", str(tmp_path), "--reproduction", str(page))
     assert code == 2 and "sweep.json" in err
+
+
+def test_wall_times_must_exceed_the_noise_of_identical_cells():
+    def cell(k, times, length=18.0):
+        return _cell({"local_planner.k_sat": k}, [{"compute_s": t, "length": length + 0.01 * (i % 3)}
+                                                  for i, t in enumerate(times)])
+
+    # 0.5x and 1x are the same runs timed twice: 0.110 s vs 0.130 s on average (0.020 s of noise)
+    half, one = cell(0.5, [0.11 + 0.001 * (i % 5) - 0.002 for i in range(20)]), cell(1.0, [0.13] * 20)
+    two = cell(2.0, [0.115 + 0.001 * (i % 5) for i in range(20)], length=18.2)
+    faster = _claim(test="less", metric="compute_s", sweep="table4-saturation",
+                    cells=[{"local_planner.k_sat": 2.0}, {"local_planner.k_sat": 1.0}])
+    v = judge(faster, [half, one, two], "g")
+    # Welch alone finds 2x (0.117 s) below 1x (0.130 s), but by less than the identical cells differ
+    assert v.holds == "indistinguishable" and "machine noise" in v.reason and "0.5× and 1×" in v.reason
+    much = cell(2.0, [0.07 + 0.001 * (i % 5) for i in range(20)], length=18.2)
+    assert judge(faster, [half, one, much], "g").holds is True

@@ -103,7 +103,25 @@ def judge(claim: Claim, group_cells: list[CellSum], group: str, facts: dict[str,
         return _rate(claim, cells[0], names[0], base, notes)
     if claim.test in ("above", "below"):
         return _bound(claim, cells[0], names[0], base, notes)
-    return _order(claim, cells, names, base, notes)
+    noise = timing_noise(group_cells, claim.metric) if claim.metric in WALL_TIMES else None
+    return _order(claim, cells, names, base, notes, noise)
+
+
+def timing_noise(cells: list[CellSum], metric: str) -> tuple[float, str] | None:
+    """The largest difference of mean wall time between two identical cells of the group (the
+    same runs, timed twice), and its text: a wall-time difference no larger is machine noise."""
+    from .text import cell_name as name
+
+    worst = None
+    for i, a in enumerate(cells):
+        for b in cells[i + 1:]:
+            if a.identical_to(b):
+                d = abs(mean_ci95(values(a, metric))[0] - mean_ci95(values(b, metric))[0])
+                if worst is None or d > worst[0]:
+                    keys = {k: v for k, v in a.key.items() if b.key.get(k) != v}
+                    other = {k: b.key[k] for k in keys}
+                    worst = (d, f"{name(keys)} and {name(other)}")
+    return worst
 
 
 def _notes(cells: list[CellSum], names: list[str]) -> list[str]:
@@ -134,7 +152,7 @@ def _exact(claim: Claim, s: CellSum, name: str, base: dict, notes: list[str]) ->
                     f"dynamic {s.kind_total('dynamic')})")
     outcomes = ", ".join(f"{o} {c}" for o, c in sorted(s.outcomes.items(), key=lambda kv: -kv[1]))
     figures += f"; outcomes {outcomes}"
-    reason = f"{k} of {len(vals)} runs go against it ({figures})"
+    reason = f"{k} of {len(vals)} runs go against it"
     return _finish(base, k == 0, figures, reason, notes, len(s.samples), ci=[lo, hi])
 
 
@@ -173,7 +191,8 @@ def _basis(metric: str, n: int) -> str:
     return f"{n} reached runs" if METRICS[metric][1] == "reached" else f"{n} runs"
 
 
-def _order(claim: Claim, cells: list[CellSum], names: list[str], base: dict, notes: list[str]) -> Verdict:
+def _order(claim: Claim, cells: list[CellSum], names: list[str], base: dict, notes: list[str],
+           noise: tuple[float, str] | None = None) -> Verdict:
     """greater / less (two cells) and decreasing / increasing (each adjacent pair)."""
     down = claim.test in ("greater", "decreasing")  # each cell's mean above the next one's
     vals = [values(s, claim.metric) for s in cells]
@@ -188,6 +207,9 @@ def _order(claim: Claim, cells: list[CellSum], names: list[str], base: dict, not
         cis.append([d.diff - d.ci95, d.diff + d.ci95])
         if cells[i].identical_to(cells[i + 1]):
             unsure.append(f"{a} and {b} are identical cells: the same runs, seed by seed")
+        elif noise is not None and d.significant and abs(d.diff) <= noise[0]:
+            unsure.append(f"{a} vs {b}: difference {d.diff:+.3g} s, no larger than the {noise[0]:.3g} s between "
+                          f"the identical cells {noise[1]} (the same runs, timed twice): machine noise")
         elif not d.significant:
             unsure.append(f"{a} vs {b}: difference {d.diff:+.3g}, 95 % CI [{d.diff - d.ci95:.3g}, "
                           f"{d.diff + d.ci95:.3g}] includes 0 (Welch, p = {d.p:.3g} ≥ {ALPHA})")
@@ -208,7 +230,9 @@ def _order(claim: Claim, cells: list[CellSum], names: list[str], base: dict, not
         holds, reason = True, ""
     n = min(len(v) for v in vals)
     if claim.metric in WALL_TIMES:
-        notes = [*notes, "compute time is the run's wall time on a shared machine"]
+        floor = (f"; identical cells {noise[1]} differ by {noise[0]:.3g} s, so a difference must exceed that"
+                 if noise is not None else "; no identical cells in the group to measure its noise")
+        notes = [*notes, "compute time is the run's wall time on a shared machine" + floor]
     return _finish(base, holds, figures, reason, notes, n, ci=cis[0] if len(cis) == 1 else None,
                    p=ps[0] if len(ps) == 1 else max(ps))
 
