@@ -66,7 +66,11 @@ def reproduction_page(dirs: list[Path]) -> str:
               "cannot be a travel time: 23.46 m in 18.2 s is 1.29 m/s, above v_max), and with our travel "
               "time in Table 5 and §5.3-5.4, where the paper explains its times by the robot's speed. Our maps "
               "are drawn from the paper's descriptions, so absolute lengths and times are not compared; the "
-              "directions are.", ""]
+              "directions are.", "",
+              "How the runs vary with the seed, which cells are one run, how Table 5's gains were calibrated "
+              "apart from where they are judged: [variation-and-calibration.md](variation-and-calibration.md). "
+              "How much of ea-dfa's failure on 30×30 S2 is the scenario: [s2-sensitivity.md](s2-sensitivity.md).",
+              ""]
     for sw, _, commit, vs in sweeps:
         lines += _sweep_section(sw.name, sw.description, commit, vs)
     return "\n".join(lines).rstrip() + "\n"

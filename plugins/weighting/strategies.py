@@ -1,7 +1,7 @@
 """The safety weight (SPEC §4.4, our reading): beta = beta0 * (1 + k * rho) when rho > rho_th,
 else beta0. ``fixed`` is k = 0; the paper's three strategies rise in magnitude and it adopts
-strategy 2. Its formulas are lost; the gains 1.5 / 2.0 / 3.0 and how they were calibrated are in
-docs/design/local-planner.md.
+strategy 2. Its formulas are lost; the gains 1.5 / 2.0 / 3.0 are calibrated on paper-corridor-b
+(table5-gain-scan) and judged on paper-corridor (docs/variation-and-calibration.md).
 """
 
 from __future__ import annotations
