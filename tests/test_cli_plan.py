@@ -112,9 +112,15 @@ def test_plugins_lists_registry_with_params(cli):
 
 
 def test_every_shipped_config_loads():
+    from eadfa_cli.world import load_world
+
     for name, path in bundled_scenarios().items():
         scn, _ = load_scenario(str(path))
         assert scn.name == name
+        if scn.scene is not None:  # a generated scenario: its scene gives the map, start and goal
+            world = load_world(str(path), seed=3)
+            assert world.scenario.start is not None and world.scenario.goal is not None
+            continue
         assert scn.start is not None and scn.goal is not None
         assert read_config_file(path)["map"]["file"]
     scn, _ = load_scenario()

@@ -132,7 +132,7 @@ def test_sweeps_aggregate_every_metric_and_choose_columns(cli, tmp_path):
 
 
 def test_the_compare_report_has_a_smoothness_and_safety_table(tmp_path):
-    from test_report import _synthetic
+    from synthetic import write_sweep as _synthetic
 
     from eadfa_cli.report import write_report
     from eadfa_cli.sweep import SweepConfig

@@ -1,9 +1,12 @@
-"""Write DIR/report.md (+ plots) for a sweep folder: our aggregated figures, and for the bundled
-paper sweeps (table4-saturation, table5-strategies, compare) the paper's own numbers beside ours
-with a verdict computed from the runs for each of the paper's claims.
+"""Write DIR/report.md (+ plots, verdicts.json) for each sweep folder: our aggregated figures, and
+for the bundled paper sweeps (table4-saturation, table5-strategies, compare) the paper's own
+numbers beside ours with a verdict computed from the runs for each of the paper's claims
+(eadfa_cli/report/claims.toml). With --reproduction FILE, also one page of every claim of the
+folders given, with the commit the runs were made at.
 
   eadfa sweep table5-strategies --out out/t5 && eadfa report out/t5
   eadfa report out/t5 --metrics jerk_mean,curvature_mean,ttc_min     one metrics table of these
+  eadfa report out/compare out/t4 out/t5 --reproduction docs/reproduction.md
 """
 
 from __future__ import annotations
@@ -15,9 +18,12 @@ import typer
 
 
 def report(
-    out_dir: Annotated[str, typer.Argument(metavar="DIR", help="A sweep's --out folder (runs.jsonl, sweep.json).")],
+    out_dirs: Annotated[list[str], typer.Argument(metavar="DIR", help="Sweep --out folders (runs.jsonl, sweep.json).")],
     metrics: Annotated[str | None, typer.Option("--metrics", help="The metrics table shows these: a,b,c or 'all' "
                                                                   "(default: a table per metric plugin).")] = None,
+    reproduction: Annotated[str | None, typer.Option(
+        "--reproduction", metavar="FILE",
+        help="Also write the reproduction page (Markdown) of the folders' verdicts to FILE.")] = None,
 ) -> int:
     """Write DIR/report.md with plots, the paper's numbers and computed verdicts."""
     from ..report import write_report
@@ -28,6 +34,10 @@ def report(
         from ..sweep import aggregated_metrics
 
         selected = parse_selection(metrics, allowed=aggregated_metrics())
-    path = write_report(Path(out_dir), selected)
-    print(path)
+    for d in out_dirs:
+        print(write_report(Path(d), selected))
+    if reproduction:
+        from ..report.reproduction import write_reproduction
+
+        print(write_reproduction([Path(d) for d in out_dirs], Path(reproduction)))
     return 0
