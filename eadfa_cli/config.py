@@ -92,6 +92,9 @@ class LocalPlannerConfig(_Model):
     v_samples: int = Field(21, ge=2, le=1001, description="at most this many speeds per window (coarser than v_res "
                                                           "when the window is wide)")
     w_samples: int = Field(41, ge=3, le=2001, description="at most this many turn rates per window")
+    max_rollout_turn_deg: float = Field(180.0, ge=0, le=3600,
+                                        description="deg; a rollout stops once it has turned this much "
+                                                    "(0: followed for predict_time whatever its turn)")
     weights: dict[str, float] = Field(default_factory=lambda: {"heading": 0.05, "safety": 0.1, "velocity": 0.2})
     safety_form: Literal["endpoint", "guarded", "trajectory"] = "guarded"
     saturation: bool = True

@@ -113,14 +113,16 @@ class LocalPlanner:
         self.a_w = math.radians(robot.a_w_deg)
         self.window = one(WINDOW, v_min=robot.v_min, v_max=robot.v_max, w_max=self.w_max, a_v=robot.a_v,
                           a_w=self.a_w, v_res=cfg.v_res, w_res=math.radians(cfg.w_res_deg), v_samples=cfg.v_samples,
-                          w_samples=cfg.w_samples, dt=cfg.dt, predict_time=cfg.predict_time, gap_cap=gap_cap)
+                          w_samples=cfg.w_samples, dt=cfg.dt, predict_time=cfg.predict_time,
+                          max_turn=math.radians(cfg.max_rollout_turn_deg), gap_cap=gap_cap)
         self.circles = np.ascontiguousarray(self.footprint.circles, dtype=np.float64)
         turn = cfg.turn_in_place_deg
         self.scoring = one(SCORING, safety_form=SAFETY_FORMS.index(cfg.safety_form), d_sat=self.d_sat,
                            a_v=robot.a_v, a_w=self.a_w, dt=cfg.dt, goal_speed_cap=cfg.goal_speed_cap,
                            turn_in_place=turn is not None, turn_limit=math.radians(turn) if turn is not None else 0.0,
                            turn_speed=cfg.turn_speed, rho_per_candidate=cfg.rho_mode == "per-candidate",
-                           least_bad_fallback=cfg.dynamic_obstacles == "predictive")
+                           least_bad_fallback=cfg.dynamic_obstacles == "predictive",
+                           reach=robot.v_max * cfg.predict_time)
         self.dyn_mode = DYN_MODES[cfg.dynamic_obstacles]
         # predictive = the constant-velocity prediction AND the square where it stands now
         # (``predictive_footprints = "both"``, ours): a prediction sees a square that moves away

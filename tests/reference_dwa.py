@@ -91,13 +91,18 @@ def rollouts(occ, res, ox, oy, state, limits, dt, predict_time, circles, gap_cap
     ws = window_axis(w_c, -limits["w_max"], limits["w_max"], limits["a_w"], dt, limits["w_res"],
                      limits.get("w_samples", 0))
     n = max(1, int(math.floor(predict_time / dt + 0.5)))
+    max_turn = limits.get("max_turn", 0.0)
     out = []
     for v in vs:
         for w in ws:
             x, y, th = x0, y0, th0
             traj = [(x, y, th)]
             static, dynamic, combined = [], [], []  # per pose: the least gap over the circles
-            for j in range(1, n + 1):
+            # a rollout that would turn more than max_turn stops at the pose where it has
+            n_w = n
+            if max_turn > 0 and abs(w) * dt * n > max_turn * (1 + 1e-12):
+                n_w = max(1, math.floor(max_turn / (abs(w) * dt) * (1 + 1e-12)))
+            for j in range(1, n_w + 1):
                 x += v * dt * math.cos(th)  # x and y move along the old heading
                 y += v * dt * math.sin(th)
                 th += w * dt
@@ -124,6 +129,6 @@ def rollouts(occ, res, ox, oy, state, limits, dt, predict_time, circles, gap_cap
                 static_gap=min(static),
                 dynamic_gap=min(dynamic),
                 first_contact=contacts[0] if contacts else -1,
-                traj=traj,
+                traj=traj + [traj[-1]] * (n - n_w),  # a stopped rollout stays at its last pose
             ))
     return out

@@ -50,7 +50,7 @@ def reason(cand, cfg, slowest, d_goal, goal_off_heading):
     return ""
 
 
-def raw_term(name, cand, cfg, goal):
+def raw_term(name, cand, cfg, goal, pose=(0.0, 0.0)):
     if name == "heading":
         bearing = math.atan2(goal[1] - cand["end_y"], goal[0] - cand["end_x"])
         return math.pi - abs(wrap(bearing - cand["end_theta"]))
@@ -59,6 +59,8 @@ def raw_term(name, cand, cfg, goal):
         return min(max(dist, 0.0), cfg["d_sat"])
     if name == "velocity":
         return cand["v"]
+    if name == "progress":  # closer to the goal at the end than now, offset by the farthest reach
+        return cfg["reach"] + math.dist(pose, goal) - math.dist((cand["end_x"], cand["end_y"]), goal)
     raise KeyError(name)
 
 
@@ -81,7 +83,7 @@ def step(cands, cfg, terms, weights, beta_of, state, goal, target, occ, res, ox,
     """The scorer on ``cands`` (a list of dicts with the CANDIDATE fields).
 
     ``cfg``: safety_form, d_sat, a_v, a_w, dt, goal_speed_cap, turn_limit (rad or None),
-    turn_speed, rho_per_candidate, least_bad; ``terms``: term names in order; ``weights``: name ->
+    turn_speed, rho_per_candidate, least_bad, reach; ``terms``: term names in order; ``weights``: name ->
     weight (the safety weight is replaced by ``beta_of(rho)``). Returns a dict of reasons, raw,
     rho, beta, norm, score (lists per candidate) and chosen, v, w.
     """
@@ -90,7 +92,7 @@ def step(cands, cfg, terms, weights, beta_of, state, goal, target, occ, res, ox,
     off = abs(wrap(math.atan2(goal[1] - y, goal[0] - x) - theta))
     slowest = min(c["v"] for c in cands)
     reasons = [reason(c, cfg, slowest, d_goal, off) for c in cands]
-    raw = {t: [raw_term(t, c, cfg, goal) for c in cands] for t in terms}
+    raw = {t: [raw_term(t, c, cfg, goal, (x, y)) for c in cands] for t in terms}
     if cfg["rho_per_candidate"]:
         rho = [occupancy(occ, res, ox, oy, c["end_x"], c["end_y"], squares) for c in cands]
     else:

@@ -141,3 +141,26 @@ def test_polygon_box_distance_brute_force():
         inside = abs(0.5 * (x0 + x1)) < 0.254 and abs(0.5 * (y0 + y1)) < 0.215
         got = polygon_box_dist(verts, x0, y0, x1, y1)
         assert got == (0.0 if inside else pytest.approx(want, abs=2e-3))
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_rollouts_that_turn_too_far_stop_there_in_the_twin_and_the_per_pose_loop(seed):
+    case = random_case(9000 + seed)
+    case["limits"] = dict(case["limits"], max_turn=float(np.random.default_rng(seed).uniform(0.2, 1.0)))
+    got = run(**case)
+    assert_same(got, twin(**case))
+    assert_bitwise(got, scalar_loop(**case))
+
+
+def test_a_fast_turn_stops_after_half_a_circle():
+    from eadfa_cli.kernels.rollout import turn_poses
+
+    occ = np.zeros((40, 40), np.uint8)
+    lim = dict(PAPER, v_min=0.5, v_max=0.5, w_max=2.0, a_w=0.0, max_turn=math.pi)
+    out = run(occ, 1.0, 0.0, 0.0, (20.0, 20.0, 0.0, 0.5, 2.0), lim, 0.1, 3.0, 0.4, 1.5)
+    # w = 2 rad/s would turn 6 rad in 30 poses: it stops at pose floor(pi / 0.2) = 15, heading 3.0 rad
+    assert turn_poses(2.0, 0.1, 30, math.pi) == 15 and turn_poses(1.0, 0.1, 30, math.pi) == 30
+    assert out["end"][0][2] == pytest.approx(3.0)
+    np.testing.assert_array_equal(out["traj"][0, 15], out["traj"][0, 30])  # standing from pose 15 on
+    r = 0.5 / 2.0  # the circle's radius: after 3 rad the end lies 2 r sin(1.5) from the start
+    assert math.dist(out["end"][0][:2], (20.0, 20.0)) == pytest.approx(2 * r * math.sin(1.5), abs=0.01)

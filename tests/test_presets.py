@@ -23,7 +23,8 @@ PIECES = {
                "initial_heading": "path", "replan": False},
     "ea-dfa+": {"guidance": "path", "weighting": "adaptive-2", "saturation": True,
                 "dynamic_obstacles": "predictive", "initial_heading": "path", "replan": True,
-                "goal_visibility": True, "turn_in_place_deg": 90.0, "replan_around_obstacles": True},
+                "goal_visibility": True, "turn_in_place_deg": 90.0, "replan_around_obstacles": True,
+                "weights": {"progress": 0.1}},
 }
 
 
@@ -38,9 +39,11 @@ def test_each_preset_switches_exactly_its_pieces(name):
     assert preset["local_planner"] == PIECES[name]
     lp = load_scenario(None, [f'planner="{name}"'])[0].local_planner
     for key, value in PIECES[name].items():
-        assert getattr(lp, key) == value, key
-    # what no preset names stays at default.toml's value, e.g. the weights and the safety form
-    assert lp.weights == {"heading": 0.05, "safety": 0.1, "velocity": 0.2} and lp.safety_form == "guarded"
+        if key != "weights":
+            assert getattr(lp, key) == value, key
+    # the paper's three weights stay default.toml's; ea-dfa+ adds its progress term to them
+    paper = {"heading": 0.05, "safety": 0.1, "velocity": 0.2}
+    assert lp.weights == {**paper, **PIECES[name].get("weights", {})} and lp.safety_form == "guarded"
 
 
 @pytest.mark.parametrize("name", sorted(PIECES))

@@ -41,7 +41,7 @@ def run(occ, res, ox, oy, state, limits, dt, predict_time, radius, cap, obstacle
         want_traj=True, circles=None):
     """The kernel on a disc of ``radius`` (or ``circles``) whose clearances saturate at ``cap``
     (the disc's; the gap saturates at cap - radius)."""
-    lim = {"v_samples": 0, "w_samples": 0, **limits}
+    lim = {"v_samples": 0, "w_samples": 0, "max_turn": 0.0, **limits}
     window = one(WINDOW, **lim, dt=dt, predict_time=predict_time, gap_cap=cap - radius)
     cands, traj = ro.dwa_rollouts(occ, field_of(occ, res, ox, oy), res, ox, oy, window, circles_of(radius, circles),
                                   *state, squares(obstacles), mode, want_traj)
@@ -168,6 +168,7 @@ def scalar_loop(occ, res, ox, oy, state, limits, dt, predict_time, radius, cap, 
     vs = ro.window_samples(v_c, limits["v_min"], limits["v_max"], limits["a_v"], dt, limits["v_res"])
     ws = ro.window_samples(w_c, -limits["w_max"], limits["w_max"], limits["a_w"], dt, limits["w_res"])
     n = ro.n_poses(predict_time, dt)
+    max_turn = limits.get("max_turn", 0.0)
     rows, cols = occ.shape
     field = field_of(occ, res, ox, oy)
     v_abs = float(np.max(np.abs(vs)))
@@ -186,7 +187,11 @@ def scalar_loop(occ, res, ox, oy, state, limits, dt, predict_time, radius, cap, 
             ds = list(caps)
             dd = list(caps)
             first = -1
+            n_w = ro.turn_poses(w, dt, n, max_turn)
             for j in range(1, n + 1):
+                if j > n_w:  # stopped: it stays at its last pose
+                    traj.append((px, py, th))
+                    continue
                 px += v * dt * math.cos(th)
                 py += v * dt * math.sin(th)
                 th += w * dt

@@ -33,7 +33,7 @@ def cands(*rows, **common):
 def scoring(**kw):
     cfg = dict(safety_form=1, d_sat=0.6, a_v=0.2, a_w=math.radians(50), dt=0.1, goal_speed_cap=False,
                turn_in_place=False, turn_limit=0.0, turn_speed=0.1, rho_per_candidate=False,
-               least_bad_fallback=False)
+               least_bad_fallback=False, reach=2.4)
     cfg.update(kw)
     return one(SCORING, **cfg)
 
@@ -66,6 +66,13 @@ def test_safety_term_is_the_gap_floored_at_zero_and_saturated(form, expected):
     c = cands(dict(end_gap=0.3, min_gap=0.1), dict(end_gap=0.9, min_gap=0.5), dict(end_gap=-0.1, min_gap=-0.2))
     _, raw, _ = run_assess(c, [SAFETY], sc=scoring(safety_form=form, d_sat=0.6))
     np.testing.assert_allclose(raw[0], expected, rtol=1e-15)
+
+
+def test_progress_term_is_the_distance_gained_toward_the_goal_plus_the_reach():
+    # robot at (5, 5), goal at (8, 5): ends at (6, 5) gain 1 m, at (5, 6) lose sqrt(10) - 3, at (4, 5) lose 1
+    c = cands(dict(end_x=6.0, end_y=5.0), dict(end_x=5.0, end_y=6.0), dict(end_x=4.0, end_y=5.0))
+    _, raw, _ = run_assess(c, [3], sc=scoring(reach=2.4), state=(5.0, 5.0, 0.0), goal=(8.0, 5.0))
+    np.testing.assert_allclose(raw[0], [2.4 + 1.0, 2.4 + 3.0 - math.sqrt(10.0), 2.4 - 1.0], rtol=1e-15)
 
 
 def test_velocity_term_is_the_speed():
@@ -208,7 +215,7 @@ def _twin_config(lp: LocalPlanner):
                 goal_speed_cap=c.goal_speed_cap,
                 turn_limit=math.radians(c.turn_in_place_deg) if c.turn_in_place_deg is not None else None,
                 turn_speed=c.turn_speed, rho_per_candidate=c.rho_mode == "per-candidate",
-                least_bad=c.dynamic_obstacles == "predictive")
+                least_bad=c.dynamic_obstacles == "predictive", reach=lp.robot.v_max * c.predict_time)
 
 
 @pytest.mark.parametrize("sets", [
@@ -216,6 +223,7 @@ def _twin_config(lp: LocalPlanner):
     {"safety_form": "trajectory", "dynamic_obstacles": "predictive", "weighting": "adaptive-3"},
     {"rho_mode": "per-candidate", "turn_in_place_deg": 45.0, "weighting": "adaptive-1"},
     {"weights": {"heading": 0.05, "velocity": 0.2}, "saturation": False, "weighting": "fixed"},
+    {"weights": {"heading": 0.05, "safety": 0.1, "velocity": 0.2, "progress": 0.1}},
 ])
 def test_kernels_match_the_readable_twin_on_random_steps(sets):
     from eadfa_cli.world import load_world

@@ -22,6 +22,7 @@ F8, I8, B1 = np.float64, np.int64, np.bool_
 WINDOW = np.dtype([
     ("v_min", F8), ("v_max", F8), ("w_max", F8), ("a_v", F8), ("a_w", F8),
     ("v_res", F8), ("w_res", F8), ("v_samples", I8), ("w_samples", I8), ("dt", F8), ("predict_time", F8),
+    ("max_turn", F8),  # rad, a rollout stops once its heading has turned this much (<= 0: no limit)
     ("gap_cap", F8),  # m, gaps are exact below this and saturate at it
 ])
 
@@ -58,6 +59,7 @@ SCORING = np.dtype([
     ("turn_in_place", B1), ("turn_limit", F8), ("turn_speed", F8),  # ea-dfa+'s slow turn (rad, m/s)
     ("rho_per_candidate", B1),  # occupancy at each candidate's end, not once per step
     ("least_bad_fallback", B1),  # predictive obstacles: the least-bad rollout when none is admissible
+    ("reach", F8),  # m, v_max * predict_time: how far a rollout can go (the progress term's offset)
 ])
 SAFETY_FORMS = ("endpoint", "guarded", "trajectory")
 
@@ -67,7 +69,7 @@ REASONS = ("", "contact along the rollout", "cannot brake before the obstacle",
 
 #: What computes a term's column: the scorer's built-in kernels, or Python (a third-party
 #: evaluator plugin's ``raw``, handed to the scorer as a column).
-TERM_KINDS = ("heading", "safety", "velocity", "python")
+TERM_KINDS = ("heading", "safety", "velocity", "progress", "python")
 
 #: One control step of a run record (SPEC §7): the state the planner saw (t, x, y, theta), the
 #: command it chose (v, w), the local goal and its index k, the safety weight and occupancy in

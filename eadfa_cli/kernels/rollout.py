@@ -18,7 +18,10 @@ Conventions fixed here (the Python twin is ``tests/reference_dwa.py``):
 - Candidate order: v ascending (outer), w ascending (inner); candidate ``i = iv*n_w + iw``.
 - Poses: ``n = max(1, floor(predict_time/dt + 0.5))``. Pose 0 is the current state; pose j
   (1..n) lies at time ``t_j = j*dt`` and is reached by the update, in this order,
-  ``x += v*dt*cos(th); y += v*dt*sin(th); th += w*dt`` (x and y use the old heading).
+  ``x += v*dt*cos(th); y += v*dt*sin(th); th += w*dt`` (x and y use the old heading). A rollout
+  whose heading would turn more than ``max_turn`` over the n poses stops at pose
+  ``n_w = max(1, floor(max_turn / (|w|*dt)))``: its end pose, end gap and minima are those of
+  pose n_w (a rollout that loops round can end facing anywhere, so its end heading means nothing).
 - The robot is the union of its cover circles (``footprint.circle_cover``; one circle of the
   radius for a disc), each at ``(cx, cy)`` in the robot frame: at a pose, a circle's centre is
   the pose's point plus its offset turned by the pose's heading. The gap of a circle is the
@@ -88,6 +91,15 @@ def n_poses(predict_time, dt):
 
 
 @njit
+def turn_poses(w, dt, n, max_turn):
+    """The poses a rollout turning at ``w`` is followed for: n, or fewer when it would turn more
+    than ``max_turn`` (rad; <= 0: no limit) over them."""
+    if max_turn <= 0.0 or abs(w) * dt * n <= max_turn * (1.0 + 1e-12):
+        return n
+    return max(1, int(math.floor(max_turn / (abs(w) * dt) * (1.0 + 1e-12))))
+
+
+@njit
 def _circle_points(px, py, cos_h, sin_h, nv, nw, off_x, off_y, cx, cy):
     """``cx, cy`` = the centres of a cover circle at offset (off_x, off_y) for every candidate,
     given the poses ``px, py`` and the cos/sin of each w's heading at them."""
@@ -148,6 +160,12 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
     k_circ = circles.shape[0]
     cands = np.empty(nc, CANDIDATE)
     first_contact = np.full(nc, -1, np.int64)
+    n_w = np.empty(nw, np.int64)  # the poses each turn rate is followed for
+    for iw in range(nw):
+        n_w[iw] = turn_poses(ws[iw], dt, n, p.max_turn)
+    n_c = np.empty(nc, np.int64)
+    for i in range(nc):
+        n_c[i] = n_w[i % nw]
     traj = np.empty((nc if want_traj else 0, n + 1, 3))
     rows, cols = occ.shape
     wx = cols * res
@@ -221,6 +239,9 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
     min_q = np.empty((k_circ, nc))
     min_b2 = np.full((k_circ, nc), math.inf)
     min_b2d = np.empty((k_circ, nc))
+    end_q = np.empty((k_circ, nc))  # q, b2, b2d at each rollout's last pose
+    end_b2 = np.empty((k_circ, nc))
+    end_b2d = np.empty((k_circ, nc))
     for c in range(k_circ):
         for i in range(nc):
             b2d[c, i] = cap_c[c] * cap_c[c]
@@ -238,7 +259,11 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
         for iw in range(nw):
             cos_w[iw] = math.cos(th_w[iw])
             sin_w[iw] = math.sin(th_w[iw])
-            th_w[iw] += ws[iw] * dt
+            if j <= n_w[iw]:
+                th_w[iw] += ws[iw] * dt
+            else:  # stopped: the pose stays where it was
+                cos_w[iw] = 0.0
+                sin_w[iw] = 0.0
         for iv in range(nv):
             step = step_v[iv]
             i0 = iv * nw
@@ -307,21 +332,30 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
             mq = min_q[c]
             mb = min_b2[c]
             mbd = min_b2d[c]
+            eq = end_q[c]
+            eb = end_b2[c]
+            ebd = end_b2d[c]
             for i in range(nc):
                 qi = qc[i]
                 z = bc[i]
                 zd = bdc[i]
+                live = j <= n_c[i]  # a stopped rollout adds nothing
                 found = z < qi * qi
-                zf = z if found else math.inf
-                qf = math.inf if found else qi
+                zf = z if found & live else math.inf
+                qf = math.inf if found | (not live) else qi
+                zdf = zd if live else cap2
                 mb[i] = zf if zf < mb[i] else mb[i]
                 mq[i] = qf if qf < mq[i] else mq[i]
-                mbd[i] = zd if zd < mbd[i] else mbd[i]
+                mbd[i] = zdf if zdf < mbd[i] else mbd[i]
                 # ds <= r, dd <= r; no and/or (branch-free, so the loop vectorises)
                 hit_s = (z <= zr) if found else (qi <= r_c)
                 hit_d = (zd <= zr) if zd < cap2 else cap_hit
                 fc = first_contact[i]
-                first_contact[i] = j if (fc < 0) & (hit_s | hit_d) else fc
+                first_contact[i] = j if (fc < 0) & (hit_s | hit_d) & live else fc
+                last = j == n_c[i]
+                eq[i] = qi if last else eq[i]
+                eb[i] = z if last else eb[i]
+                ebd[i] = zd if last else ebd[i]
     for iv in range(nv):
         for iw in range(nw):
             i = iv * nw + iw
@@ -338,8 +372,8 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
             for c in range(k_circ):
                 cap = cap_c[c]
                 r_c = circles[c, 2]
-                ds = math.sqrt(b2[c, i]) if b2[c, i] < q[c, i] * q[c, i] else q[c, i]
-                dd = math.sqrt(b2d[c, i]) if b2d[c, i] < cap * cap else cap
+                ds = math.sqrt(end_b2[c, i]) if end_b2[c, i] < end_q[c, i] * end_q[c, i] else end_q[c, i]
+                dd = math.sqrt(end_b2d[c, i]) if end_b2d[c, i] < cap * cap else cap
                 s_min = min(min_q[c, i], math.sqrt(min_b2[c, i]))
                 d_min = math.sqrt(min_b2d[c, i]) if min_b2d[c, i] < cap * cap else cap
                 end_gap = min(end_gap, min(ds, dd, cap) - r_c)

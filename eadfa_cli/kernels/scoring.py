@@ -9,8 +9,8 @@ very arrays these two return. The readable twin the tests compare against is
 
 Inputs use the layouts of ``layouts.py``: ``cands`` (``CANDIDATE``), ``scoring`` (a one-element
 ``SCORING``), ``dyn`` (``OBSTACLE_STATE``). Term rows follow the configured term order; ``kinds``
-gives each row's ``TERM_KINDS`` code (0 heading, 1 safety, 2 velocity, 3 a column computed in
-Python and filled in between the two calls).
+gives each row's ``TERM_KINDS`` code (0 heading, 1 safety, 2 velocity, 3 progress, 4 a column
+computed in Python and filled in between the two calls).
 """
 
 import math
@@ -46,6 +46,16 @@ def velocity_term(cands, out):
     """The candidate's linear speed (m/s)."""
     for i in range(cands.shape[0]):
         out[i] = cands[i].v
+
+
+@njit
+def progress_term(cands, x, y, gx, gy, reach, out):
+    """How much closer to the goal (gx, gy) the rollout ends than the robot at (x, y) stands,
+    offset by ``reach`` (the farthest a rollout can go, so the term is never negative; m)."""
+    d_now = math.hypot(gx - x, gy - y)
+    for i in range(cands.shape[0]):
+        c = cands[i]
+        out[i] = reach + d_now - math.hypot(gx - c.end_x, gy - c.end_y)
 
 
 @njit
@@ -127,6 +137,8 @@ def assess(occ, res, ox, oy, scoring, kinds, cands, x, y, theta, gx, gy, d_goal,
             safety_term(cands, p.safety_form, p.d_sat, raw[e])
         elif kinds[e] == 2:
             velocity_term(cands, raw[e])
+        elif kinds[e] == 3:
+            progress_term(cands, x, y, gx, gy, p.reach, raw[e])
     if p.rho_per_candidate:
         rho = np.empty(nc)
         for i in range(nc):

@@ -36,6 +36,12 @@ class Safety(Evaluator):
         return out
 
 
+@register("evaluator", "progress")
+class Progress(Evaluator):
+    summary = "how much closer to the local goal the rollout ends (offset by v_max * predict_time, so >= 0)"
+    kernel_term = "progress"
+
+
 @register("evaluator", "velocity")
 class Velocity(Evaluator):
     summary = "the candidate's linear speed"
