@@ -20,6 +20,7 @@ from .commands import plugins as plugins_cmd
 from .commands import render as render_cmd
 from .commands import report as report_cmd
 from .commands import robots as robots_cmd
+from .commands import scenes as scenes_cmd
 from .commands import simulate as simulate_cmd
 from .commands import sweep as sweep_cmd
 from .errors import EXIT_INPUT, EXIT_INTERNAL, EadfaError
@@ -57,6 +58,9 @@ app.command("report", help=report_cmd.__doc__)(report_cmd.report)
 app.command("metrics", help=metrics_cmd.__doc__)(metrics_cmd.metrics)
 app.command("plugins", help=plugins_cmd.__doc__)(plugins_cmd.plugins)
 app.command("robots", help=robots_cmd.__doc__)(robots_cmd.robots)
+scenes_app = typer.Typer(help=scenes_cmd.__doc__, no_args_is_help=True)
+scenes_app.command("generate", help=scenes_cmd.__doc__)(scenes_cmd.generate)
+app.add_typer(scenes_app, name="scenes")
 
 
 def error_line(msg: str) -> None:

@@ -118,7 +118,7 @@ class LocalPlanner:
         self.circles = np.ascontiguousarray(self.footprint.circles, dtype=np.float64)
         turn = cfg.turn_in_place_deg
         self.scoring = one(SCORING, safety_form=SAFETY_FORMS.index(cfg.safety_form), d_sat=self.d_sat,
-                           a_v=robot.a_v, a_w=self.a_w, dt=cfg.dt, goal_speed_cap=cfg.goal_speed_cap,
+                           a_v=robot.a_v, a_w=self.a_w, dt=cfg.dt, w_max=self.w_max, goal_speed_cap=cfg.goal_speed_cap,
                            turn_in_place=turn is not None, turn_limit=math.radians(turn) if turn is not None else 0.0,
                            turn_speed=cfg.turn_speed, rho_per_candidate=cfg.rho_mode == "per-candidate",
                            least_bad_fallback=cfg.dynamic_obstacles == "predictive",

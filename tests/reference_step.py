@@ -35,14 +35,22 @@ def occupancy(occ, res, ox, oy, x, y, squares):
     return count / 8
 
 
-def reason(cand, cfg, slowest, d_goal, goal_off_heading):
+def goal_cap(cfg, d_goal, err):
+    """The goal-approach speed cap: stop within reach of the Target, and turn onto the goal on the
+    arc tangent to the heading (radius d / (2 |sin err|); the tightest turn when it lies behind)."""
+    s = abs(math.sin(err)) if abs(err) <= math.pi / 2 else 1.0
+    cap = math.sqrt(2 * cfg["a_v"] * d_goal)
+    return min(cap, cfg["w_max"] * d_goal / (2 * s)) if s > 0 else cap
+
+
+def reason(cand, cfg, slowest, d_goal, goal_off_heading, goal_err):
     """Why the candidate is not admissible ("" when it is)."""
     brake_gap = cand["end_gap"] if cfg["safety_form"] == "endpoint" else cand["min_gap"]
     if not cand["v"] ** 2 / (2 * cfg["a_v"]) < brake_gap:
         if cfg["safety_form"] != "endpoint" and cand["min_gap"] <= 0:
             return "contact along the rollout"
         return "cannot brake before the obstacle"
-    if cfg["goal_speed_cap"] and cand["v"] > max(math.sqrt(2 * cfg["a_v"] * d_goal), slowest) + 1e-12:
+    if cfg["goal_speed_cap"] and cand["v"] > max(goal_cap(cfg, d_goal, goal_err), slowest) + 1e-12:
         return "above the goal-approach speed cap"
     if cfg["turn_limit"] is not None and goal_off_heading > cfg["turn_limit"] \
             and cand["v"] > max(cfg["turn_speed"], slowest) + 1e-12:
@@ -82,16 +90,16 @@ def least_bad(cands):
 def step(cands, cfg, terms, weights, beta_of, state, goal, target, occ, res, ox, oy, squares, rho_point):
     """The scorer on ``cands`` (a list of dicts with the CANDIDATE fields).
 
-    ``cfg``: safety_form, d_sat, a_v, a_w, dt, goal_speed_cap, turn_limit (rad or None),
+    ``cfg``: safety_form, d_sat, a_v, a_w, w_max, dt, goal_speed_cap, turn_limit (rad or None),
     turn_speed, rho_per_candidate, least_bad, reach; ``terms``: term names in order; ``weights``: name ->
     weight (the safety weight is replaced by ``beta_of(rho)``). Returns a dict of reasons, raw,
     rho, beta, norm, score (lists per candidate) and chosen, v, w.
     """
     x, y, theta, v_c, w_c = state
     d_goal = math.hypot(target[0] - x, target[1] - y)
-    off = abs(wrap(math.atan2(goal[1] - y, goal[0] - x) - theta))
+    err = wrap(math.atan2(goal[1] - y, goal[0] - x) - theta)
     slowest = min(c["v"] for c in cands)
-    reasons = [reason(c, cfg, slowest, d_goal, off) for c in cands]
+    reasons = [reason(c, cfg, slowest, d_goal, abs(err), err) for c in cands]
     raw = {t: [raw_term(t, c, cfg, goal, (x, y)) for c in cands] for t in terms}
     if cfg["rho_per_candidate"]:
         rho = [occupancy(occ, res, ox, oy, c["end_x"], c["end_y"], squares) for c in cands]

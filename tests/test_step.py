@@ -31,7 +31,8 @@ def cands(*rows, **common):
 
 
 def scoring(**kw):
-    cfg = dict(safety_form=1, d_sat=0.6, a_v=0.2, a_w=math.radians(50), dt=0.1, goal_speed_cap=False,
+    cfg = dict(safety_form=1, d_sat=0.6, a_v=0.2, a_w=math.radians(50), w_max=math.radians(40), dt=0.1,
+               goal_speed_cap=False,
                turn_in_place=False, turn_limit=0.0, turn_speed=0.1, rho_per_candidate=False,
                least_bad_fallback=False, reach=2.4)
     cfg.update(kw)
@@ -95,10 +96,16 @@ def test_braking_check_and_contacts():
 
 
 def test_goal_approach_cap_and_slow_turn_toward_a_goal_behind():
-    # d_goal = 0.1 m: cap sqrt(2 * 0.2 * 0.1) = 0.2 m/s
+    # d_goal = 0.1 m, goal straight ahead: cap sqrt(2 * 0.2 * 0.1) = 0.2 m/s
     c = cands(dict(v=0.1), dict(v=0.2), dict(v=0.25))
-    reason, _, _ = run_assess(c, [VELOCITY], sc=scoring(goal_speed_cap=True), d_goal=0.1)
+    reason, _, _ = run_assess(c, [VELOCITY], sc=scoring(goal_speed_cap=True), d_goal=0.1, goal=(5.1, 5.0))
     assert list(reason) == [0, 0, 3]
+    # the goal 45 deg off at d = 0.5 sqrt(2): sqrt(2 * 0.2 * d) = 0.532, but to turn onto it on the
+    # arc tangent to the heading (radius d / (2 sin 45)) at w_max = 0.7 rad/s: 0.7 * d / (2 sin 45) = 0.35
+    c2 = cands(dict(v=0.3), dict(v=0.349), dict(v=0.36), dict(v=0.5))
+    reason, _, _ = run_assess(c2, [VELOCITY], sc=scoring(goal_speed_cap=True, w_max=0.7), d_goal=0.5 * math.sqrt(2),
+                              goal=(5.5, 5.5))
+    assert list(reason) == [0, 0, 3, 3]
     # never below the window's slowest candidate: at d_goal = 0 the slowest stays admissible
     reason, _, _ = run_assess(c, [VELOCITY], sc=scoring(goal_speed_cap=True), d_goal=0.0)
     assert list(reason) == [0, 3, 3]
@@ -211,7 +218,7 @@ def test_least_bad_fallback_with_predictive_obstacles():
 
 def _twin_config(lp: LocalPlanner):
     c = lp.cfg
-    return dict(safety_form=c.safety_form, d_sat=lp.d_sat, a_v=lp.robot.a_v, a_w=lp.a_w, dt=c.dt,
+    return dict(safety_form=c.safety_form, d_sat=lp.d_sat, a_v=lp.robot.a_v, a_w=lp.a_w, w_max=lp.w_max, dt=c.dt,
                 goal_speed_cap=c.goal_speed_cap,
                 turn_limit=math.radians(c.turn_in_place_deg) if c.turn_in_place_deg is not None else None,
                 turn_speed=c.turn_speed, rho_per_candidate=c.rho_mode == "per-candidate",

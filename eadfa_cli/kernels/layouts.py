@@ -55,7 +55,8 @@ SCORING = np.dtype([
     ("safety_form", I8),  # index into SAFETY_FORMS
     ("d_sat", F8),  # m, the safety term saturates here (inf: no saturation)
     ("a_v", F8), ("a_w", F8), ("dt", F8),  # braking check and the brake-to-stop fallback
-    ("goal_speed_cap", B1),  # v <= sqrt(2 a_v d_goal)
+    ("w_max", F8),  # rad/s, the goal-approach cap's turn limit
+    ("goal_speed_cap", B1),  # v <= sqrt(2 a_v d_goal) and the robot can turn onto the goal
     ("turn_in_place", B1), ("turn_limit", F8), ("turn_speed", F8),  # ea-dfa+'s slow turn (rad, m/s)
     ("rho_per_candidate", B1),  # occupancy at each candidate's end, not once per step
     ("least_bad_fallback", B1),  # predictive obstacles: the least-bad rollout when none is admissible

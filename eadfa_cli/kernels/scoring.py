@@ -109,7 +109,8 @@ def assess(occ, res, ox, oy, scoring, kinds, cands, x, y, theta, gx, gy, d_goal,
     Returns ``(reason, raw, rho)``: ``reason (nc,)`` a ``layouts.REASONS`` code per candidate
     (0 admissible; 1 contact along the rollout (guarded and trajectory forms); 2 cannot brake
     within its braking gap, v^2 / (2 a_v) >= gap at the end (endpoint) or the minimum gap;
-    3 above the goal-approach speed cap sqrt(2 a_v d_goal); 4 above ``turn_speed`` while the
+    3 above the goal-approach speed cap, min(sqrt(2 a_v d_goal), w_max d_goal / (2 |sin e|)) with e
+    the bearing error to the local goal (|sin e| = 1 behind the robot); 4 above ``turn_speed`` while the
     local goal lies more than ``turn_limit`` off the heading); ``raw (n_terms, nc)`` the built-in
     terms' rows (rows of Python terms left 0); ``rho`` the occupancy, one value per candidate
     (at its end) or one for the step.
@@ -124,7 +125,15 @@ def assess(occ, res, ox, oy, scoring, kinds, cands, x, y, theta, gx, gy, d_goal,
         if not c.v * c.v / two_a_v < brake_gap:
             reason[i] = 1 if p.safety_form != 0 and c.min_gap <= 0.0 else 2
     if p.goal_speed_cap:
-        _cap_speed(cands, reason, math.sqrt(two_a_v * d_goal), 3)
+        # stop within the Target's tolerance, and turn onto it: the arc from the pose through the
+        # goal tangent to the heading has radius d / (2 |sin e|), so v <= w_max d / (2 |sin e|)
+        # (a robot that cannot turn that tightly orbits the Target)
+        e = wrap_angle(math.atan2(gy - y, gx - x) - theta)
+        s = abs(math.sin(e)) if abs(e) <= 0.5 * math.pi else 1.0
+        cap = math.sqrt(two_a_v * d_goal)
+        if s > 0.0:
+            cap = min(cap, p.w_max * d_goal / (2.0 * s))
+        _cap_speed(cands, reason, cap, 3)
     if p.turn_in_place:
         off = abs(wrap_angle(math.atan2(gy - y, gx - x) - theta))
         if off > p.turn_limit:

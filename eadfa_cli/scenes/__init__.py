@@ -53,3 +53,23 @@ def generate(scn, seed: int, grid: Grid | None = None) -> Scene:
     place things on one)."""
     module = _kinds()[scn.scene.kind]
     return module.generate(scn, params_of(scn), scn.scene.seed + seed, grid)
+
+
+def write_ros_map(grid: Grid, yaml_path, what: str = "scene map") -> None:
+    """``grid`` as a ROS map_server map: ``NAME.pgm`` (P5, 254 free, 0 blocked, top row first)
+    beside ``yaml_path`` (resolution, origin, thresholds), each written atomically."""
+    from pathlib import Path
+
+    import numpy as np
+
+    from ..io import atomic_path, atomic_write_text
+
+    yaml_path = Path(yaml_path)
+    pgm = yaml_path.with_suffix(".pgm")
+    img = np.where(grid.occ[::-1] != 0, 0, 254).astype(np.uint8)
+    rows, cols = img.shape
+    with atomic_path(pgm, what) as tmp:
+        tmp.write_bytes(f"P5\n{cols} {rows}\n255\n".encode() + img.tobytes())
+    atomic_write_text(yaml_path, f"image: {pgm.name}\nresolution: {grid.res!r}\n"
+                                 f"origin: [{grid.origin[0]!r}, {grid.origin[1]!r}, 0.0]\nnegate: 0\n"
+                                 "occupied_thresh: 0.65\nfree_thresh: 0.196\n", what)

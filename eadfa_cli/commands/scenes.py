@@ -1,0 +1,73 @@
+"""Generate seeded scenes as scenario files: a benchmark suite of your own (docs/scenes.md).
+
+  eadfa scenes generate --kind clutter --count 100 --out suite/ --robot jackal
+  eadfa scenes generate --kind pairs --map office.yaml --count 50 --out office-pairs/
+  eadfa simulate suite/clutter-0007.json        run one; every file is a plain scenario
+
+Each scene i (seed + i) is written as DIR/KIND-NNNN.json, a scenario with its start, goal and
+obstacles, beside its map (a ROS map, NAME.yaml + NAME.pgm, for a generated map), and
+DIR/index.json lists them with what the generator did. Exit codes: 0 written, 2 bad input.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+KINDS = ("clutter", "pairs")
+
+
+def generate(
+    kind: Annotated[str, typer.Option(help=f"The generator: {' | '.join(KINDS)} (docs/scenes.md).")],
+    out: Annotated[str, typer.Option(help="Folder to write the suite to (created; must not hold a suite yet).")],
+    count: Annotated[int, typer.Option(min=1, max=100_000, help="Scenes to write.")] = 10,
+    seed: Annotated[int, typer.Option(min=0, help="Scene i uses seed + i.")] = 0,
+    scenario: Annotated[str | None, typer.Option(help="Start from this scenario (its planner, robot, sim settings).")] = None,
+    map_file: Annotated[str | None, typer.Option("--map", help="The map to place start/goal pairs on (kind pairs).")] = None,
+    robot: Annotated[str | None, typer.Option(help="A bundled robot model (see `eadfa robots`); the gaps and the "
+                                                   "passability check are for it.")] = None,
+    set_: Annotated[list[str] | None, typer.Option("--set", help="Override any config key, e.g. "
+                                                               "scene.params.density=0.1 (repeatable).")] = None,
+) -> int:
+    """Write seeded scenes as scenario files plus an index."""
+    import json
+
+    from ..errors import ConfigError
+    from ..io import atomic_write_text
+    from ..scenes import write_ros_map
+    from ..world import prepare_scenario, scene_world
+    from .robots import robot_override
+
+    if kind not in KINDS:
+        raise ConfigError(f"unknown scene kind {kind!r} (one of {', '.join(KINDS)})", source="--kind")
+    folder = Path(out)
+    if (folder / "index.json").exists():
+        raise ConfigError(f"{folder / 'index.json'} exists: choose another --out", source="--out")
+    if folder.exists() and not folder.is_dir():
+        raise ConfigError("is not a folder", source=str(folder))
+    extra: dict = {"scene": {"kind": kind, "seed": seed}}
+    if map_file:
+        extra["map"] = {"file": str(Path(map_file).resolve())}
+    scn, raw = prepare_scenario(scenario, robot_override(robot) + list(set_ or []), extra)
+    folder.mkdir(parents=True, exist_ok=True)
+    base = None
+    index = []
+    for i in range(count):
+        world = scene_world(scn, raw, i, base)
+        base = world.grid if kind == "pairs" else None  # the same map for every pair
+        name = f"{kind}-{i:04d}"
+        doc = world.scenario.model_dump(mode="json", exclude={"scene"})
+        doc.update(name=name, description=f"scene {seed + i} of the {kind} generator ({scn.name})")
+        if kind != "pairs":
+            write_ros_map(world.grid, folder / f"{name}.yaml")
+            doc["map"] = {**doc["map"], "file": f"{name}.yaml", "format": "ros", "resolution": None}
+        atomic_write_text(folder / f"{name}.json", json.dumps(doc, indent=1), "scene")
+        index.append({"file": f"{name}.json", "scene_seed": seed + i, **world.raw["_scene"]})
+    atomic_write_text(folder / "index.json", json.dumps({"kind": kind, "seed": seed, "count": count,
+                                                         "scenes": index}, indent=1), "index")
+    import sys
+
+    print(f"wrote {count} {kind} scenes to {folder}", file=sys.stderr)
+    return 0
