@@ -26,6 +26,9 @@ from .types import Grid
 
 #: ``local_planner.dynamic_obstacles`` -> the rollout kernel's obstacle mode
 DYN_MODES = {"ignore": 0, "current": 1, "predictive": 2}
+#: Row runs of blocked cells near the robot past which the rollouts read the clearance field (a
+#: lower bound, up to sqrt(2) cells loose) instead of the exact list: only very dense, fine maps
+MAX_SQUARES = 4096
 
 
 class Decision(NamedTuple):
@@ -106,15 +109,18 @@ class LocalPlanner:
         self.beta0 = float(cfg.weights["safety"]) if "safety" in cfg.weights else None
         self.rho_per_candidate = cfg.rho_mode == "per-candidate"
         self.d_sat = self._saturation_distance()
-        # The rollouts' gap cap. Saturation acts on the score only (SPEC §4.3): the braking check
-        # needs gaps up to the braking distance at v_max, so the cap covers it.
-        gap_cap = max(cfg.clearance_cap, robot.v_max ** 2 / (2.0 * robot.a_v) + 1e-6)
+        # The rollouts' gap cap: gaps are exact below it, and the rollouts look no further. The
+        # braking check needs gaps up to the braking distance at v_max; the safety term, up to
+        # d_sat when it saturates (beyond, every gap scores alike), else up to clearance_cap.
+        braking = robot.v_max ** 2 / (2.0 * robot.a_v) + 1e-6
+        gap_cap = max(braking, self.d_sat + 1e-6 if cfg.saturation else cfg.clearance_cap)
         self.w_max = math.radians(robot.w_max_deg)
         self.a_w = math.radians(robot.a_w_deg)
         self.window = one(WINDOW, v_min=robot.v_min, v_max=robot.v_max, w_max=self.w_max, a_v=robot.a_v,
                           a_w=self.a_w, v_res=cfg.v_res, w_res=math.radians(cfg.w_res_deg), v_samples=cfg.v_samples,
                           w_samples=cfg.w_samples, dt=cfg.dt, predict_time=cfg.predict_time,
-                          max_turn=math.radians(cfg.max_rollout_turn_deg), gap_cap=gap_cap)
+                          max_turn=math.radians(cfg.max_rollout_turn_deg), gap_cap=gap_cap,
+                          max_squares=MAX_SQUARES)
         self.circles = np.ascontiguousarray(self.footprint.circles, dtype=np.float64)
         turn = cfg.turn_in_place_deg
         self.scoring = one(SCORING, safety_form=SAFETY_FORMS.index(cfg.safety_form), d_sat=self.d_sat,

@@ -14,13 +14,17 @@ from conftest import eadfa_cmd
 def _start_long_gif(tmp_path):
     # compile and cache every kernel first (a fresh clone has a cold numba cache), so the signal
     # lands in the GIF export, which is what this test is about
+    t0 = time.monotonic()
     subprocess.run([*eadfa_cmd(), "simulate", "paper-30x30-s2", "--json"], cwd=tmp_path, capture_output=True,
                    check=False, timeout=300)
-    # stride 1 on the longest bundled run: rendering takes far longer than the 3 s we wait
+    warm = time.monotonic() - t0
+    # stride 1 on the longest bundled run: drawing its frames takes far longer than the run itself,
+    # so waiting a little longer than the warm run (start-up and simulation) lands in the export
+    # even on a loaded machine
     proc = subprocess.Popen([*eadfa_cmd(), "simulate", "paper-30x30-s2", "--gif", str(tmp_path / "run.gif"),
                              "--stride", "1", "--plot", str(tmp_path / "run.png"), "--json"],
                             cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(3.0)
+    time.sleep(max(3.0, 1.5 * warm))
     assert proc.poll() is None, "the export finished before it could be interrupted"
     return proc
 

@@ -41,7 +41,7 @@ def run(occ, res, ox, oy, state, limits, dt, predict_time, radius, cap, obstacle
         want_traj=True, circles=None):
     """The kernel on a disc of ``radius`` (or ``circles``) whose clearances saturate at ``cap``
     (the disc's; the gap saturates at cap - radius)."""
-    lim = {"v_samples": 0, "w_samples": 0, "max_turn": 0.0, **limits}
+    lim = {"v_samples": 0, "w_samples": 0, "max_turn": 0.0, "max_squares": 64, **limits}
     window = one(WINDOW, **lim, dt=dt, predict_time=predict_time, gap_cap=cap - radius)
     cands, traj = ro.dwa_rollouts(occ, field_of(occ, res, ox, oy), res, ox, oy, window, circles_of(radius, circles),
                                   *state, squares(obstacles), mode, want_traj)
@@ -113,7 +113,7 @@ def scan_path_used(case):
     n = ro.n_poses(case["predict_time"], case["dt"])
     _near, m, _reach = cl.local_squares(case["occ"], case["res"], case["ox"], case["oy"],
                                         case["state"][0], case["state"][1], v_abs, n,
-                                        case["dt"], case["cap"])
+                                        case["dt"], case["cap"], 64)
     return m < 0
 
 
@@ -174,7 +174,7 @@ def scalar_loop(occ, res, ox, oy, state, limits, dt, predict_time, radius, cap, 
     v_abs = float(np.max(np.abs(vs)))
     caps = [r + gap_cap for _, _, r in circ]
     ext = max(math.hypot(cx, cy) + c for (cx, cy, _), c in zip(circ, caps))
-    near, m, reach = cl.local_squares(occ, res, ox, oy, x, y, v_abs, n, dt, ext)
+    near, m, reach = cl.local_squares(occ, res, ox, oy, x, y, v_abs, n, dt, ext, limits.get("max_squares", 64))
     dyn = cl.nearby_dynamic(x, y, reach, n * dt, squares(obstacles), mode)
     use_dyn = mode != 0 and dyn.shape[0] > 0
     out = {k: [] for k in FIELDS}
@@ -294,7 +294,7 @@ def test_pose_box_holds_every_pose():
         i_lo, i_hi = int(np.argmin(steps)) * nw, int(np.argmax(steps)) * nw
         for j in range(1, out["traj"].shape[1]):
             px, py = np.ascontiguousarray(out["traj"][:, j, 0]), np.ascontiguousarray(out["traj"][:, j, 1])
-            xlo, xhi, ylo, yhi = cl._pose_box(px, py, nw, i_lo, i_hi, 0.0, 0.0)
+            xlo, xhi, ylo, yhi = cl._pose_box(px, py, i_lo, i_hi, 0.0, 0.0, 0, nw)
             slack = 1e-12 * (1 + abs(px).max() + abs(py).max())  # far below the kernel's margins
             assert px.min() >= xlo - slack and px.max() <= xhi + slack
             assert py.min() >= ylo - slack and py.max() <= yhi + slack

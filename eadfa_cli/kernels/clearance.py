@@ -38,9 +38,12 @@ def field_clearance(field, res, ox, oy, px, py, cap):
 
 @njit
 def nearby_blocked_squares(occ, res, ox, oy, px, py, reach, max_count):
-    """Blocked cell squares within ``reach`` of (px, py) as rows (x0, y0, x1, y1).
+    """The blocked cells within ``reach`` of (px, py) as boxes (x0, y0, x1, y1): each run of
+    blocked cells along a row is one box. The distance to a run is the distance to its nearest
+    cell, computed with that cell's own edges, so it is the same value to the last bit; a map of
+    fine cells has far fewer runs than cells.
 
-    Returns (squares, count); ``count = -1`` (and no rows) when there are more than ``max_count``.
+    Returns (boxes, count); ``count = -1`` (and no rows) when there are more than ``max_count``.
     """
     rows, cols = occ.shape
     c0 = max(0, int(math.floor((px - reach - ox) / res)))
@@ -50,35 +53,40 @@ def nearby_blocked_squares(occ, res, ox, oy, px, py, reach, max_count):
     out = np.empty((max_count, 4))
     m = 0
     for r in range(r0, r1 + 1):
-        for c in range(c0, c1 + 1):
-            if occ[r, c] != 0:
-                x0 = ox + c * res
-                y0 = oy + r * res
-                x1 = ox + (c + 1) * res
-                y1 = oy + (r + 1) * res
-                if point_box_dist(px, py, x0, y0, x1, y1) <= reach:
-                    if m == max_count:
-                        return out[:0], -1
-                    out[m, 0] = x0
-                    out[m, 1] = y0
-                    out[m, 2] = x1
-                    out[m, 3] = y1
-                    m += 1
+        y0 = oy + r * res
+        y1 = oy + (r + 1) * res
+        c = c0
+        while c <= c1:
+            if occ[r, c] == 0:
+                c += 1
+                continue
+            start = c
+            while c + 1 <= c1 and occ[r, c + 1] != 0:
+                c += 1
+            x0 = ox + start * res
+            x1 = ox + (c + 1) * res
+            if point_box_dist(px, py, x0, y0, x1, y1) <= reach:
+                if m == max_count:
+                    return out[:0], -1
+                out[m, 0] = x0
+                out[m, 1] = y0
+                out[m, 2] = x1
+                out[m, 3] = y1
+                m += 1
+            c += 1
     return out[:m], m
 
 
 @njit
-def local_squares(occ, res, ox, oy, x, y, v_abs, n, dt, cap):
-    """The static squares a rollout from (x, y) at speeds up to ``v_abs`` can meet below ``cap``.
+def local_squares(occ, res, ox, oy, x, y, v_abs, n, dt, cap, max_list):
+    """The static squares (row runs, ``nearby_blocked_squares``) a rollout from (x, y) at speeds
+    up to ``v_abs`` can meet below ``cap``.
 
     Every pose lies within ``v_abs*dt*n`` of (x, y), so only squares within
-    ``reach = v_abs*dt*n + cap`` of it matter. Returns (squares, count, reach); when the count
-    would exceed what a capped cell scan costs, count = -1 and the caller scans instead (both
-    give the same exact value; this is only a speed choice).
+    ``reach = v_abs*dt*n + cap`` of it matter. Returns (squares, count, reach); count = -1 when
+    there would be more than ``max_list``: the caller then reads the clearance field instead.
     """
     reach = v_abs * dt * n * (1.0 + 1e-9) + cap + 1e-9
-    span = 2.0 * cap / res + 2.0
-    max_list = 16 + int(0.5 * span * span)
     near, m = nearby_blocked_squares(occ, res, ox, oy, x, y, reach, max_list)
     return near, m, reach
 
@@ -149,19 +157,20 @@ def _rounding_slack(j, x, step_abs):
 
 
 @njit
-def _pose_box(px, py, nw, i_lo, i_hi, slack_x, slack_y):
-    """A box (xlo, xhi, ylo, yhi) holding pose j of every candidate, from 2*nw of them.
+def _pose_box(px, py, i_lo, i_hi, slack_x, slack_y, w0, w1):
+    """A box (xlo, xhi, ylo, yhi) holding pose j of every candidate with a turn rate index in
+    [w0, w1), from 2 (w1 - w0) of them.
 
     Candidates with the same w share their headings, so the exact position of candidate (v, w) is
     linear in its step v*dt, and the computed one is within the rounding slack of it: the rows of
     the smallest (start index ``i_lo``) and largest (``i_hi``) step, widened by twice the slack
     (passed in), hold every row.
     """
-    xlo = px[i_lo]
+    xlo = px[i_lo + w0]
     xhi = xlo
-    ylo = py[i_lo]
+    ylo = py[i_lo + w0]
     yhi = ylo
-    for iw in range(nw):
+    for iw in range(w0, w1):
         for i in (i_lo + iw, i_hi + iw):
             xlo = min(xlo, px[i])
             xhi = max(xhi, px[i])
@@ -207,18 +216,29 @@ def _prune(sq, m, xlo, xhi, ylo, yhi, cap, out):
 
 
 @njit
-def _min_box_d2(px, py, x0, y0, x1, y1, b2):
-    """``b2[i] = min(b2[i], squared distance from (px[i], py[i]) to the box)`` for every i.
+def _min_box_d2_group(px, py, x0, y0, x1, y1, b2, nv, nw, w0, w1):
+    """``b2[i] = min(b2[i], squared distance from (px[i], py[i]) to the box)`` for the candidates
+    with a turn rate index in [w0, w1) (of nv x nw, v outer).
 
-    Element-wise (no reduction across i), so the loop vectorises without reordering any float
-    operation; the squared distance is computed as in ``squares_clearance``, and a minimum does
-    not depend on the order it is taken in.
-    """
-    for i in range(px.shape[0]):
-        dx = max(x0 - px[i], 0.0, px[i] - x1)
-        dy = max(y0 - py[i], 0.0, py[i] - y1)
-        d2 = dx * dx + dy * dy
-        b2[i] = d2 if d2 < b2[i] else b2[i]
+    Element-wise (no reduction across i), so the inner loop vectorises without reordering any
+    float operation; a minimum does not depend on the order it is taken in."""
+    for iv in range(nv):
+        i0 = iv * nw
+        for i in range(i0 + w0, i0 + w1):
+            dx = max(x0 - px[i], 0.0, px[i] - x1)
+            dy = max(y0 - py[i], 0.0, py[i] - y1)
+            d2 = dx * dx + dy * dy
+            b2[i] = d2 if d2 < b2[i] else b2[i]
+
+
+@njit
+def nearest_boxes_group(sq, m, xlo, xhi, ylo, yhi, cap, keep, px, py, b2, nv, nw, w0, w1):
+    """``_min_box_d2_group`` over the boxes among ``sq[:m]`` that ``_prune`` keeps for the pose
+    box [xlo, xhi] x [ylo, yhi] (``keep``: scratch indices, at least m long)."""
+    nk = _prune(sq, m, xlo, xhi, ylo, yhi, cap, keep)
+    for kk in range(nk):
+        k = keep[kk]
+        _min_box_d2_group(px, py, sq[k, 0], sq[k, 1], sq[k, 2], sq[k, 3], b2, nv, nw, w0, w1)
 
 
 @njit

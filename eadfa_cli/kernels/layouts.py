@@ -24,6 +24,9 @@ WINDOW = np.dtype([
     ("v_res", F8), ("w_res", F8), ("v_samples", I8), ("w_samples", I8), ("dt", F8), ("predict_time", F8),
     ("max_turn", F8),  # rad, a rollout stops once its heading has turned this much (<= 0: no limit)
     ("gap_cap", F8),  # m, gaps are exact below this and saturate at it
+    # past this many row runs of blocked cells near the robot, static clearances come from the
+    # clearance field (a lower bound) instead of the exact list
+    ("max_squares", I8),
 ])
 
 #: One candidate (v, w) of a control step and what its rollout met. Gaps are clearance minus the

@@ -40,13 +40,13 @@ import numpy as np
 
 from ._jit import njit
 from .clearance import (
-    _min_box_d2,
     _pose_box,
     _prune,
     _rounding_slack,
     field_clearance,
     local_squares,
     nearby_dynamic,
+    nearest_boxes_group,
     sqrt_le_bound,
 )
 from .geometry import border_dist
@@ -188,7 +188,7 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
         reach_ext = max(reach_ext, off_c[c] + cap_c[c])
         cap_max = max(cap_max, cap_c[c])
         offset = offset or off_c[c] != 0.0
-    near, m, reach = local_squares(occ, res, ox, oy, x, y, v_abs, n, dt, reach_ext)
+    near, m, reach = local_squares(occ, res, ox, oy, x, y, v_abs, n, dt, reach_ext, p.max_squares)
     use_list = m >= 0
     near_dyn = nearby_dynamic(x, y, reach, n * dt, dyn, dyn_mode)
     use_dyn = dyn_mode != 0 and near_dyn.shape[0] > 0
@@ -211,6 +211,13 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
         if step_v[iv] > step_v[iv_hi]:
             iv_hi = iv
     s_abs = max(abs(step_v[iv_lo]), abs(step_v[iv_hi]))
+    # groups of turn rates whose rollouts fan out at most 180 degrees over the horizon: each is
+    # pruned against a box of its own (a wide window's one box would hold most of the squares)
+    spread = (ws[nw - 1] - ws[0]) * n * dt
+    n_groups = min(nw, max(1, int(math.ceil(spread / math.pi - 1e-9))))
+    group_edges = np.empty(n_groups + 1, np.int64)
+    for g in range(n_groups + 1):
+        group_edges[g] = (g * nw) // n_groups
     if use_list and m > 0:
         # every circle lies within v_abs*dt*n + its offset of (x, y) (as in local_squares), plus rounding
         half = v_abs * dt * n * (1.0 + 1e-9) + 1e-9 + 2.0 * _rounding_slack(n, abs(x) + abs(y), s_abs)
@@ -299,33 +306,33 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
                 pcy = cy
             cap = cap_c[c]
             cap2 = cap * cap
-            if use_list or use_dyn:
-                slack_x = 2.0 * _rounding_slack(j, abs(x) + off_c[c], s_abs)
-                slack_y = 2.0 * _rounding_slack(j, abs(y) + off_c[c], s_abs)
-                xlo, xhi, ylo, yhi = _pose_box(pcx, pcy, nw, iv_lo * nw, iv_hi * nw, slack_x, slack_y)
+            slack_x = 2.0 * _rounding_slack(j, abs(x) + off_c[c], s_abs)
+            slack_y = 2.0 * _rounding_slack(j, abs(y) + off_c[c], s_abs)
             qc = q[c]
             bc = b2[c]
+            bdc = b2d[c]
             if use_list:
                 for i in range(nc):
                     qi = min(cap, border_dist(pcx[i], pcy[i], ox, oy, wx, wy))
                     qc[i] = qi
                     bc[i] = qi * qi
-                nk = _prune(near, m, xlo, xhi, ylo, yhi, cap, cand)
-                for kk in range(nk):
-                    k = cand[kk]
-                    _min_box_d2(pcx, pcy, near[k, 0], near[k, 1], near[k, 2], near[k, 3], bc)
             else:
                 for i in range(nc):
                     qc[i] = field_clearance(field, res, ox, oy, pcx[i], pcy[i], cap)
                     bc[i] = math.inf  # "not found": ds = q
-            bdc = b2d[c]
             if use_dyn:
                 for i in range(nc):
                     bdc[i] = cap2
-                nk = _prune(box, k_dyn, xlo, xhi, ylo, yhi, cap, cand_dyn)
-                for kk in range(nk):
-                    k = cand_dyn[kk]
-                    _min_box_d2(pcx, pcy, box[k, 0], box[k, 1], box[k, 2], box[k, 3], bdc)
+            if use_list or use_dyn:
+                for g in range(n_groups):
+                    w0 = group_edges[g]
+                    w1 = group_edges[g + 1]
+                    xlo, xhi, ylo, yhi = _pose_box(pcx, pcy, iv_lo * nw, iv_hi * nw, slack_x, slack_y, w0, w1)
+                    if use_list:
+                        nearest_boxes_group(near, m, xlo, xhi, ylo, yhi, cap, cand, pcx, pcy, bc, nv, nw, w0, w1)
+                    if use_dyn:
+                        nearest_boxes_group(box, k_dyn, xlo, xhi, ylo, yhi, cap, cand_dyn, pcx, pcy, bdc,
+                                            nv, nw, w0, w1)
             r_c = circles[c, 2]
             zr = zr_c[c]
             cap_hit = cap <= r_c
