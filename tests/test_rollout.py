@@ -289,12 +289,15 @@ def test_pose_box_holds_every_pose():
         out = run(**case)
         lim = case["limits"]
         vs = ro.window_samples(case["state"][3], lim["v_min"], lim["v_max"], lim["a_v"], case["dt"], lim["v_res"])
-        nw = out["v"].size // vs.size
+        nv = vs.size
+        nw = out["v"].size // nv
         steps = vs * case["dt"]
-        i_lo, i_hi = int(np.argmin(steps)) * nw, int(np.argmax(steps)) * nw
+        iv_lo, iv_hi = int(np.argmin(steps)), int(np.argmax(steps))
         for j in range(1, out["traj"].shape[1]):
-            px, py = np.ascontiguousarray(out["traj"][:, j, 0]), np.ascontiguousarray(out["traj"][:, j, 1])
-            xlo, xhi, ylo, yhi = cl._pose_box(px, py, i_lo, i_hi, 0.0, 0.0, 0, nw)
+            # the kernel's working order is w-major (k = iw*nv + iv); traj rows are v-major
+            px = np.ascontiguousarray(out["traj"][:, j, 0].reshape(nv, nw).T.ravel())
+            py = np.ascontiguousarray(out["traj"][:, j, 1].reshape(nv, nw).T.ravel())
+            xlo, xhi, ylo, yhi = cl._pose_box(px, py, nv, iv_lo, iv_hi, 0.0, 0.0, 0, nw)
             slack = 1e-12 * (1 + abs(px).max() + abs(py).max())  # far below the kernel's margins
             assert px.min() >= xlo - slack and px.max() <= xhi + slack
             assert py.min() >= ylo - slack and py.max() <= yhi + slack

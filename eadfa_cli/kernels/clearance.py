@@ -157,21 +157,21 @@ def _rounding_slack(j, x, step_abs):
 
 
 @njit
-def _pose_box(px, py, i_lo, i_hi, slack_x, slack_y, w0, w1):
+def _pose_box(px, py, nv, iv_lo, iv_hi, slack_x, slack_y, w0, w1):
     """A box (xlo, xhi, ylo, yhi) holding pose j of every candidate with a turn rate index in
-    [w0, w1), from 2 (w1 - w0) of them.
+    [w0, w1) (w-major: candidate (iv, iw) at ``iw*nv + iv``), from 2 (w1 - w0) of them.
 
     Candidates with the same w share their headings, so the exact position of candidate (v, w) is
-    linear in its step v*dt, and the computed one is within the rounding slack of it: the rows of
-    the smallest (start index ``i_lo``) and largest (``i_hi``) step, widened by twice the slack
-    (passed in), hold every row.
+    linear in its step v*dt, and the computed one is within the rounding slack of it: the
+    candidates of the smallest (``iv_lo``) and largest (``iv_hi``) step, widened by twice the slack
+    (passed in), hold every one.
     """
-    xlo = px[i_lo + w0]
+    xlo = px[w0 * nv + iv_lo]
     xhi = xlo
-    ylo = py[i_lo + w0]
+    ylo = py[w0 * nv + iv_lo]
     yhi = ylo
     for iw in range(w0, w1):
-        for i in (i_lo + iw, i_hi + iw):
+        for i in (iw * nv + iv_lo, iw * nv + iv_hi):
             xlo = min(xlo, px[i])
             xhi = max(xhi, px[i])
             ylo = min(ylo, py[i])
@@ -216,29 +216,26 @@ def _prune(sq, m, xlo, xhi, ylo, yhi, cap, out):
 
 
 @njit
-def _min_box_d2_group(px, py, x0, y0, x1, y1, b2, nv, nw, w0, w1):
-    """``b2[i] = min(b2[i], squared distance from (px[i], py[i]) to the box)`` for the candidates
-    with a turn rate index in [w0, w1) (of nv x nw, v outer).
+def _min_box_d2_group(px, py, x0, y0, x1, y1, b2, k0, k1):
+    """``b2[i] = min(b2[i], squared distance from (px[i], py[i]) to the box)`` for i in k0..k1-1.
 
-    Element-wise (no reduction across i), so the inner loop vectorises without reordering any
-    float operation; a minimum does not depend on the order it is taken in."""
-    for iv in range(nv):
-        i0 = iv * nw
-        for i in range(i0 + w0, i0 + w1):
-            dx = max(x0 - px[i], 0.0, px[i] - x1)
-            dy = max(y0 - py[i], 0.0, py[i] - y1)
-            d2 = dx * dx + dy * dy
-            b2[i] = d2 if d2 < b2[i] else b2[i]
+    Element-wise (no reduction across i), so the loop vectorises without reordering any float
+    operation; a minimum does not depend on the order it is taken in."""
+    for i in range(k0, k1):
+        dx = max(x0 - px[i], 0.0, px[i] - x1)
+        dy = max(y0 - py[i], 0.0, py[i] - y1)
+        d2 = dx * dx + dy * dy
+        b2[i] = d2 if d2 < b2[i] else b2[i]
 
 
 @njit
-def nearest_boxes_group(sq, m, xlo, xhi, ylo, yhi, cap, keep, px, py, b2, nv, nw, w0, w1):
+def nearest_boxes_group(sq, m, xlo, xhi, ylo, yhi, cap, keep, px, py, b2, k0, k1):
     """``_min_box_d2_group`` over the boxes among ``sq[:m]`` that ``_prune`` keeps for the pose
     box [xlo, xhi] x [ylo, yhi] (``keep``: scratch indices, at least m long)."""
     nk = _prune(sq, m, xlo, xhi, ylo, yhi, cap, keep)
     for kk in range(nk):
         k = keep[kk]
-        _min_box_d2_group(px, py, sq[k, 0], sq[k, 1], sq[k, 2], sq[k, 3], b2, nv, nw, w0, w1)
+        _min_box_d2_group(px, py, sq[k, 0], sq[k, 1], sq[k, 2], sq[k, 3], b2, k0, k1)
 
 
 @njit

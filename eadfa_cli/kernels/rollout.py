@@ -101,13 +101,29 @@ def turn_poses(w, dt, n, max_turn):
 
 @njit
 def _circle_points(px, py, cos_h, sin_h, nv, nw, off_x, off_y, cx, cy):
-    """``cx, cy`` = the centres of a cover circle at offset (off_x, off_y) for every candidate,
-    given the poses ``px, py`` and the cos/sin of each w's heading at them."""
-    for iv in range(nv):
-        i0 = iv * nw
-        for iw in range(nw):
-            cx[i0 + iw] = px[i0 + iw] + (off_x * cos_h[iw] - off_y * sin_h[iw])
-            cy[i0 + iw] = py[i0 + iw] + (off_x * sin_h[iw] + off_y * cos_h[iw])
+    """``cx, cy`` = the centres of a cover circle at offset (off_x, off_y) for every candidate
+    (w-major: ``k = iw*nv + iv``), given the poses ``px, py`` and the cos/sin of each w's heading
+    at them."""
+    for iw in range(nw):
+        dx = off_x * cos_h[iw] - off_y * sin_h[iw]
+        dy = off_x * sin_h[iw] + off_y * cos_h[iw]
+        k0 = iw * nv
+        for k in range(k0, k0 + nv):
+            cx[k] = px[k] + dx
+            cy[k] = py[k] + dy
+
+
+@njit
+def _group_minima(min_q, min_b2, min_b2d, k0, k1, r_floor, cap):
+    """The search radii (static, dynamic) for the candidates k0..k1-1: the largest of their least
+    clearances so far, at least ``r_floor`` (just above the contact distance, so a contact is
+    always seen) and at most ``cap``."""
+    s2 = 0.0
+    d2 = 0.0
+    for k in range(k0, k1):
+        s2 = max(s2, min(min_q[k] * min_q[k], min_b2[k]))
+        d2 = max(d2, min_b2d[k])
+    return min(cap, max(r_floor, math.sqrt(s2) * (1.0 + 1e-12))), min(cap, max(r_floor, math.sqrt(d2) * (1.0 + 1e-12)))
 
 
 @njit
@@ -142,6 +158,10 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
       circle c of every candidate keeps the few that can be nearest there (1-3 on the paper
       maps). Where the list would be too long (fine, dense maps) each circle reads the clearance
       field instead (O(1) per pose).
+    - The squares are searched per group of turn rates (rollouts fanning out at most 180°),
+      the working arrays w-major so that a group is one contiguous run; before a group's last
+      pose the search radius is the largest clearance its rollouts have kept so far (a farther
+      square can change neither a minimum nor a contact), so it shrinks as the rollouts go.
     - Moving squares that cannot come within reach of any pose are dropped once per call;
       at each pose the same ``_prune`` keeps those that can be nearest.
     - No square root per pose: the minima over the poses are kept on squared distances (min
@@ -164,8 +184,8 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
     for iw in range(nw):
         n_w[iw] = turn_poses(ws[iw], dt, n, p.max_turn)
     n_c = np.empty(nc, np.int64)
-    for i in range(nc):
-        n_c[i] = n_w[i % nw]
+    for k in range(nc):
+        n_c[k] = n_w[k // nv]
     traj = np.empty((nc if want_traj else 0, n + 1, 3))
     rows, cols = occ.shape
     wx = cols * res
@@ -177,6 +197,7 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
     # whether the cap itself is a contact, and its offset from the robot's origin
     cap_c = np.empty(k_circ)
     zr_c = np.empty(k_circ)
+    r_c_bound = np.empty(k_circ)
     off_c = np.empty(k_circ)
     reach_ext = 0.0  # the farthest a circle's cap reaches from the robot's origin
     cap_max = 0.0
@@ -184,6 +205,7 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
     for c in range(k_circ):
         cap_c[c] = circles[c, 2] + p.gap_cap
         zr_c[c] = sqrt_le_bound(circles[c, 2])
+        r_c_bound[c] = circles[c, 2] * (1.0 + 1e-12) + 1e-12
         off_c[c] = math.hypot(circles[c, 0], circles[c, 1])
         reach_ext = max(reach_ext, off_c[c] + cap_c[c])
         cap_max = max(cap_max, cap_c[c])
@@ -271,18 +293,19 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
             else:  # stopped: the pose stays where it was
                 cos_w[iw] = 0.0
                 sin_w[iw] = 0.0
-        for iv in range(nv):
-            step = step_v[iv]
-            i0 = iv * nw
-            for iw in range(nw):
-                px[i0 + iw] += step * cos_w[iw]
-                py[i0 + iw] += step * sin_w[iw]
+        for iw in range(nw):
+            cw = cos_w[iw]
+            sw = sin_w[iw]
+            k0 = iw * nv
+            for iv in range(nv):
+                px[k0 + iv] += step_v[iv] * cw
+                py[k0 + iv] += step_v[iv] * sw
         if want_traj:
             for iv in range(nv):
                 for iw in range(nw):
                     i = iv * nw + iw
-                    traj[i, j, 0] = px[i]
-                    traj[i, j, 1] = py[i]
+                    traj[i, j, 0] = px[iw * nv + iv]
+                    traj[i, j, 1] = py[iw * nv + iv]
                     traj[i, j, 2] = th_w[iw]
         if offset:
             for iw in range(nw):
@@ -327,12 +350,23 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
                 for g in range(n_groups):
                     w0 = group_edges[g]
                     w1 = group_edges[g + 1]
-                    xlo, xhi, ylo, yhi = _pose_box(pcx, pcy, iv_lo * nw, iv_hi * nw, slack_x, slack_y, w0, w1)
+                    k0 = w0 * nv
+                    k1 = w1 * nv
+                    xlo, xhi, ylo, yhi = _pose_box(pcx, pcy, nv, iv_lo, iv_hi, slack_x, slack_y, w0, w1)
+                    # Before a rollout's last pose only a gap below its least so far can change its
+                    # minimum or be a contact: the group's search radius shrinks to the largest of
+                    # its candidates' minima (values found beyond it are never below them)
+                    last_pose = False
+                    for iw in range(w0, w1):
+                        last_pose = last_pose or n_w[iw] == j
+                    cap_s = cap
+                    cap_d = cap
+                    if not last_pose and j > 1:
+                        cap_s, cap_d = _group_minima(min_q[c], min_b2[c], min_b2d[c], k0, k1, r_c_bound[c], cap)
                     if use_list:
-                        nearest_boxes_group(near, m, xlo, xhi, ylo, yhi, cap, cand, pcx, pcy, bc, nv, nw, w0, w1)
+                        nearest_boxes_group(near, m, xlo, xhi, ylo, yhi, cap_s, cand, pcx, pcy, bc, k0, k1)
                     if use_dyn:
-                        nearest_boxes_group(box, k_dyn, xlo, xhi, ylo, yhi, cap, cand_dyn, pcx, pcy, bdc,
-                                            nv, nw, w0, w1)
+                        nearest_boxes_group(box, k_dyn, xlo, xhi, ylo, yhi, cap_d, cand_dyn, pcx, pcy, bdc, k0, k1)
             r_c = circles[c, 2]
             zr = zr_c[c]
             cap_hit = cap <= r_c
@@ -365,8 +399,8 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
                 ebd[i] = zd if last else ebd[i]
     for iv in range(nv):
         for iw in range(nw):
-            i = iv * nw + iw
-            cd = cands[i]
+            cd = cands[iv * nw + iw]
+            i = iw * nv + iv  # the working arrays are w-major
             cd.v = vs[iv]
             cd.w = ws[iw]
             cd.end_x = px[i]
