@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator
 
 from .bundled import bundled_configs, resolve_ref
 from .errors import ConfigError
@@ -52,6 +52,16 @@ class SweepConfig(BaseModel):
     base: dict[str, Any] = Field(default_factory=dict, description="dotted key -> value, every run")
     grid: dict[str, list[Any]] = Field(default_factory=dict, description="dotted key -> values (product)")
     zip: dict[str, list[Any]] = Field(default_factory=dict, description="dotted key -> values (zipped)")
+    _base_dir: Path | None = PrivateAttr(None)  # the sweep file's folder: scenario paths are relative to it
+
+    def scenario_ref(self, entry: str) -> str:
+        """Where a ``scenarios`` entry is read from: a bundled name as it is; a file path relative to
+        the sweep file's folder when it exists there, else as written (relative to the working folder)."""
+        path = Path(entry)
+        if self._base_dir is None or path.is_absolute() or not path.suffix:
+            return entry
+        beside = self._base_dir / path
+        return str(beside) if beside.exists() else entry
 
     @field_validator("grid", "zip")
     @classmethod
@@ -78,9 +88,11 @@ def load_sweep(ref: str) -> SweepConfig:
     path = resolve_ref(ref, bundled_sweeps(), "sweep")
     data = read_config_file(path)
     try:
-        return SweepConfig.model_validate(data)
+        sw = SweepConfig.model_validate(data)
     except ValidationError as exc:
         raise ConfigError(format_validation_error(exc, SweepConfig, {}), source=str(path)) from None
+    sw._base_dir = path.parent
+    return sw
 
 
 def _toml_value(v: Any) -> str:
@@ -123,10 +135,16 @@ class RunSpec:
     cell: Cell
     seed: int
     overrides: tuple[str, ...]
+    scenario_ref: str = ""  # where the cell's scenario is read from (its name in the cell when empty)
 
     @property
     def run_id(self) -> str:
         return f"{self.cell.cell_id}-{self.seed}"
+
+    @property
+    def source(self) -> str:
+        """The scenario to load: a bundled name or a file path."""
+        return self.scenario_ref or self.cell.scenario
 
 
 def run_specs(sw: SweepConfig) -> list[RunSpec]:
@@ -135,8 +153,9 @@ def run_specs(sw: SweepConfig) -> list[RunSpec]:
         sets = [f'planner="{cell.planner}"']
         sets += [f"{k}={_toml_value(v)}" for k, v in sw.base.items()]
         sets += [f"{k}={_toml_value(v)}" for k, v in cell.params]
+        ref = sw.scenario_ref(cell.scenario)
         for i in range(sw.runs):
-            specs.append(RunSpec(cell, sw.seed + i, tuple(sets)))
+            specs.append(RunSpec(cell, sw.seed + i, tuple(sets), ref))
     return specs
 
 
@@ -151,12 +170,13 @@ def execute(spec: RunSpec) -> dict:
     from .sim import simulate
     from .world import load_grid, prepare_scenario, resolve_map_path, scene_world
 
-    key = (spec.cell.scenario, spec.overrides)
+    ref = spec.source
+    key = (ref, spec.overrides)
     try:
         if key not in _WORLD_CACHE:
             if len(_WORLD_CACHE) > 32:
                 _WORLD_CACHE.clear()
-            scn, raw = prepare_scenario(spec.cell.scenario, list(spec.overrides), {})
+            scn, raw = prepare_scenario(ref, list(spec.overrides), {})
             grid = load_grid(scn, resolve_map_path(scn, raw["_base_dir"])) if scn.map.file else None
             _WORLD_CACHE[key] = (scn, raw, grid)
         scn, raw, grid = _WORLD_CACHE[key]

@@ -158,3 +158,24 @@ def test_aggregate_of_literal_records():
     # an errored run counts in n and in the rates, never in the metrics
     assert (second["n"], second["success_rate"], second["clean_success_rate"], second["errors"]) == (1, 0.0, 0.0, 1)
     assert second["length_mean"] is None and second["outcomes"] == {"error": 1}
+
+
+def test_scenario_files_are_read_beside_the_sweep_file(tmp_path, monkeypatch):
+    from eadfa_cli.sweep import execute, load_sweep
+
+    folder = tmp_path / "study"
+    folder.mkdir()
+    (folder / "tiny.toml").write_text('name = "tiny"\nstart = [1.5, 1.5]\ngoal = [3.5, 1.5]\n'
+                                      '[map]\nfile = "tiny.txt"\n[sim]\nmax_time = 30.0\n')
+    (folder / "tiny.txt").write_text("#####\n#...#\n#...#\n#####\n")
+    (folder / "s.toml").write_text('scenarios = ["tiny.toml", "paper-20x20-s1"]\nplanners = ["ea-dfa"]\n')
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    sw = load_sweep(str(folder / "s.toml"))
+    specs = run_specs(sw)
+    # the cell keeps the name as written (stable cell ids wherever the sweep runs from)
+    assert [s.cell.scenario for s in specs] == ["tiny.toml", "paper-20x20-s1"]
+    assert specs[0].source == str(folder / "tiny.toml") and specs[1].source == "paper-20x20-s1"
+    rec = execute(specs[0])
+    assert rec["error"] is None and rec["outcome"] == "reached"

@@ -35,7 +35,7 @@ def plan_facts(sw: SweepConfig, scenarios: list[str]) -> dict[str, PlanFacts | s
             out[sc] = f"the sweep has no {sc} cell"
             continue
         try:
-            scn, _, grid = load_world(sc, list(specs[sc].overrides), {})
+            scn, _, grid = load_world(specs[sc].source, list(specs[sc].overrides), {})
             runs = [plan(grid, scn.start, scn.goal, scn.global_planner, scn.robot, map_cfg=scn.map)
                     for _ in range(REPEATS)]
         except EadfaError as exc:

@@ -95,7 +95,7 @@ def _d_sat(sw: SweepConfig, s: CellSum) -> float | None:
     if spec is None:
         return None
     try:
-        scn, _, grid = load_world(spec.cell.scenario, list(spec.overrides), {})
+        scn, _, grid = load_world(spec.source, list(spec.overrides), {})
         return float(LocalPlanner(scn.local_planner, scn.robot, grid).d_sat)
     except EadfaError:
         return None
