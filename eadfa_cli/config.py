@@ -249,6 +249,11 @@ class Scenario(_Model):
 
 
 def config_hash(scenario: BaseModel) -> str:
-    """sha256 of the resolved config as canonical JSON, first 16 hex digits."""
-    blob = json.dumps(scenario.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+    """sha256 of the resolved config as canonical JSON, first 16 hex digits. ``sim.seed`` is left
+    out: every result records its seed beside the hash, so the runs of one sweep cell share their
+    hash, and ``eadfa simulate --seed N`` gives the hash of the sweep run with seed N."""
+    doc = scenario.model_dump(mode="json")
+    if isinstance(doc.get("sim"), dict):
+        doc["sim"].pop("seed", None)
+    blob = json.dumps(doc, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(blob.encode()).hexdigest()[:16]

@@ -179,3 +179,20 @@ def test_scenario_files_are_read_beside_the_sweep_file(tmp_path, monkeypatch):
     assert specs[0].source == str(folder / "tiny.toml") and specs[1].source == "paper-20x20-s1"
     rec = execute(specs[0])
     assert rec["error"] is None and rec["outcome"] == "reached"
+
+
+def test_a_sweep_run_and_simulate_with_its_seed_share_a_config_hash():
+    import tomllib
+
+    from eadfa_cli.config import config_hash
+    from eadfa_cli.loading import load_scenario
+    from eadfa_cli.sweep import execute
+
+    sw = SweepConfig.model_validate(tomllib.loads(SMALL))
+    spec = run_specs(sw)[1]  # seed 6
+    rec = execute(spec)
+    # what `eadfa simulate paper-20x20-s2 --seed 6 --set ...` resolves to
+    scn, _ = load_scenario("paper-20x20-s2", [*spec.overrides, f"sim.seed={spec.seed}"])
+    assert rec["seed"] == 6 and rec["config_hash"] == config_hash(scn)
+    other, _ = load_scenario("paper-20x20-s2", [*spec.overrides, "sim.max_time=21.0"])
+    assert config_hash(other) != rec["config_hash"]
