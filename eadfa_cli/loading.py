@@ -245,10 +245,25 @@ def load_scenario(ref: str | None = None, overrides: list[str] | tuple[str, ...]
     return scenario, data
 
 
+def _expand_vars(text: str) -> str:
+    """``$NAME`` and ``${NAME}`` in a map path, from the environment (a data set kept outside the
+    project, e.g. ``${EADFA_SHARED_DATA}/ros/depot.yaml``); an unset one is an error naming it."""
+    import os
+    import re
+
+    def value(m: re.Match) -> str:
+        name = m.group(1) or m.group(2)
+        if name not in os.environ:
+            raise ConfigError(f"map.file {text!r}: environment variable {name} is not set")
+        return os.environ[name]
+
+    return re.sub(r"\$\{([A-Za-z_][A-Za-z0-9_]*)\}|\$([A-Za-z_][A-Za-z0-9_]*)", value, text)
+
+
 def resolve_map_path(scenario: Scenario, base_dir: str | Path) -> Path:
     if not scenario.map.file:
         raise ConfigError("map.file is not set (give a scenario, or --map FILE)")
-    p = Path(scenario.map.file).expanduser()
+    p = Path(_expand_vars(scenario.map.file)).expanduser()
     if p.is_absolute():
         return p
     for folder in (Path(base_dir), bundled_dir("maps")):

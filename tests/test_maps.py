@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -140,3 +141,18 @@ def test_shared_ros_maps_not_flipped(name):
     p = (255.0 - img) / 255.0
     expected_top_first = (p > meta["occupied_thresh"]).astype(np.uint8)
     assert np.array_equal(g.occ[::-1], expected_top_first)
+
+
+def test_map_paths_expand_environment_variables(tmp_path, monkeypatch, cli):
+    data = tmp_path / "data"
+    data.mkdir()
+    (data / "room.txt").write_text("#####\n#...#\n#...#\n#####\n")
+    scen = tmp_path / "s.toml"
+    scen.write_text('start = [1.5, 1.5]\ngoal = [3.5, 1.5]\n[map]\nfile = "${MY_MAPS}/room.txt"\n')
+    monkeypatch.setenv("MY_MAPS", str(data))
+    code, out, err = cli("plan", str(scen), "--json")
+    assert code == 0 and json.loads(out)["map"]["file"] == str(data / "room.txt")
+    monkeypatch.delenv("MY_MAPS")
+    code, out, err = cli("plan", str(scen))
+    assert code == 2 and out == ""
+    assert err.strip() == "eadfa: error: map.file '${MY_MAPS}/room.txt': environment variable MY_MAPS is not set"

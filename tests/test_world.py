@@ -148,6 +148,22 @@ def test_no_progress_unless_closer_to_the_target_or_a_new_point():
     assert out == [None] * 20
 
 
+def test_closing_on_the_local_goal_is_progress_on_a_detour():
+    # a path leading away from the Target: 0.6 m/s closer to the local goal, no closer to the Target
+    c = clocks(deadlock_time=100.0, no_progress_time=1.0, no_progress_dist=0.5)
+    out = [c.update(0.2 * i, 0.0, False, 9.9, False, 20.0 - 0.06 * i) for i in range(1, 31)]
+    assert out == [None] * 30
+    # circling at a constant distance from the local goal is not
+    c = clocks(deadlock_time=100.0, no_progress_time=1.0, no_progress_dist=0.5)
+    out = [c.update(math.cos(i), math.sin(i), False, 9.9, False, 3.0 + 0.1 * math.sin(i)) for i in range(1, 16)]
+    assert "no_progress" in out and out.index("no_progress") in (9, 10)
+    # a new local goal starts its own reference: farther away than the last one is not a setback
+    c = clocks(deadlock_time=100.0, no_progress_time=1.0, no_progress_dist=0.5)
+    out = [c.update(0.2 * i, 0.0, False, 9.9, False, 1.0) for i in range(1, 5)]
+    out += [c.update(0.2 * i, 0.0, False, 9.9, i == 5, 8.0 - 0.06 * (i - 5)) for i in range(5, 31)]
+    assert out == [None] * 30
+
+
 def test_restart_gives_a_replanned_robot_a_fresh_window():
     c = clocks(deadlock_time=1.0)
     for _ in range(9):

@@ -2,7 +2,10 @@
 
 ``deadlock``: the robot moved less than ``deadlock_dist`` over the last ``deadlock_time`` s.
 ``no_progress``: over the last ``no_progress_time`` s neither did its closest distance to the
-Target so far improve by ``no_progress_dist`` nor was a new transition point reached (orbiting).
+Target so far improve by ``no_progress_dist``, nor (guided by a path) its closest distance to the
+current local goal, nor was a new transition point reached (orbiting). The local goal counts
+because a path may lead away from the Target for a long way: on a detour round a warehouse shelf
+a slow robot drove 30 s along one segment, getting no closer to the Target and reaching no point.
 Both run on *active* time, which stands still while a moving obstacle is within
 ``pause_radius``: waiting for one to pass is neither.
 """
@@ -25,17 +28,27 @@ class ProgressClocks:
         self.window_start = 0  # index into history of the deadlock window's start; only moves forward
         self.started = self.active
         self.progress_ref, self.progress_time = self.best, self.active
+        self.goal_ref = math.inf  # closest distance to the current local goal since it became the goal
 
-    def update(self, x: float, y: float, near_moving: bool, d_target: float, new_point: bool) -> str | None:
-        """After a step: the robot at (x, y), ``d_target`` from the Target, a moving obstacle
-        within the pause radius or not, a new transition point reached or not. Returns
-        ``"deadlock"``, ``"no_progress"`` or None."""
+    def update(self, x: float, y: float, near_moving: bool, d_target: float, new_point: bool,
+               d_goal: float | None = None) -> str | None:
+        """After a step: the robot at (x, y), ``d_target`` from the Target and ``d_goal`` from the
+        local goal (None: no path guidance), a moving obstacle within the pause radius or not, a
+        new transition point reached or not. Returns ``"deadlock"``, ``"no_progress"`` or None."""
         cfg = self.cfg
         if not near_moving:
             self.active += self.dt
             self.history.append((self.active, x, y))
         self.best = min(self.best, d_target)
-        if self.best < self.progress_ref - cfg.no_progress_dist or new_point:
+        if new_point:
+            self.goal_ref = math.inf
+        closer = False
+        if d_goal is not None:
+            if self.goal_ref == math.inf:  # a new local goal: its first distance is the reference
+                self.goal_ref = d_goal
+            elif d_goal < self.goal_ref - cfg.no_progress_dist:
+                self.goal_ref, closer = d_goal, True
+        if self.best < self.progress_ref - cfg.no_progress_dist or new_point or closer:
             self.progress_ref, self.progress_time = self.best, self.active
         # the deadlock window must lie wholly after the last restart, or a robot just replanned
         # would be compared with itself

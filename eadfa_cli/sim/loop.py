@@ -108,7 +108,8 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
         d_target = math.hypot(target[0] - x, target[1] - y)  # also the next step's "reached" test
         new_point = lp_cfg.guidance == "path" and k != k_before
         k_before = k
-        stuck = clocks.update(x, y, stepper.near, d_target, new_point)
+        d_goal = math.hypot(goal[0] - x, goal[1] - y) if lp_cfg.guidance == "path" else None
+        stuck = clocks.update(x, y, stepper.near, d_target, new_point, d_goal)
         if stuck:
             if tracker.can_replan():
                 if tracker.replan(x, y, t, stepper.dyn, stuck, events):
