@@ -29,20 +29,26 @@ class _Model(BaseModel):
 
 
 class MapConfig(_Model):
-    file: str | None = Field(None, description="map file; relative paths: the scenario's folder, then bundled maps/")
-    format: Literal["auto", "text", "image", "ros", "movingai"] = "auto"
+    file: str | None = Field(None, description="the map file; relative paths: the scenario's folder first, then the "
+                                               "bundled maps/")
+    format: Literal["auto", "text", "image", "ros", "movingai"] = Field(
+        "auto", description="the map's format (auto: by file extension)")
     resolution: float | None = Field(None, ge=1e-6, le=1e6,
-                                     description="m per cell for text/image/movingai maps; unset: an image's sidecar "
-                                                 "YAML (NAME.yaml beside NAME.png), else 1 (ROS: from its YAML)")
-    origin: tuple[float, float] = Field((0.0, 0.0), description="world position of the lower-left corner, m")
+                                     description="m per cell, for text/image/movingai maps; unset: an image's sidecar "
+                                                 "YAML (NAME.yaml beside NAME.png, a ROS map_server YAML), else 1 m "
+                                                 "(a ROS map's own YAML always sets it)")
+    origin: tuple[float, float] = Field((0.0, 0.0), description="m, world position of the map's lower-left corner "
+                                                                "(text/image/movingai)")
     inflation_radius: float = Field(0.0, ge=0, le=100.0,
                                     description="m; A* pays a cost in cells whose centre is closer than this to an "
                                                 "obstacle (beyond the robot's inscribed radius; 0 = off); planning only")
     cost_scaling_factor: float = Field(3.0, gt=0, le=100.0,
                                        description="1/m; the cost decays as exp(-factor * (distance - inscribed radius))")
-    unknown_as_blocked: bool = True
-    image_threshold: float = Field(0.5, gt=0, lt=1)
-    max_cells: int = Field(50_000_000, gt=0)
+    unknown_as_blocked: bool = Field(True, description="ROS maps: cells between free_thresh and occupied_thresh "
+                                                       "count as blocked")
+    image_threshold: float = Field(0.5, gt=0, lt=1, description="image maps: grey level (0..1) below which a pixel "
+                                                                "is blocked")
+    max_cells: int = Field(50_000_000, gt=0, description="refuse maps with more cells than this (memory guard)")
 
 
 class RobotConfig(_Model):
@@ -50,16 +56,16 @@ class RobotConfig(_Model):
                                              "values are applied over this table, or custom")
     radius: float = Field(0.4, gt=0, le=100.0, description="m, a disc robot (the paper's robot is 0.8 m across)")
     footprint: list[tuple[float, float]] | None = Field(
-        None, description="polygon [[x, y], ...] in the robot frame (x forward, y left, m); replaces radius "
-                          "(empty or absent: a disc)")
+        None, description="m; a polygon [[x, y], ...] in the robot frame (x forward, y left), Nav2's convention, "
+                          "a simple polygon around (0, 0); replaces radius (empty or absent: a disc)")
     cover_circles: int = Field(0, ge=0, le=8, description="circles the rollouts check a polygon footprint with "
                                                           "(0: chosen from its shape)")
-    safety_distance: float = Field(0.75, gt=0, description="d_safe, m")
-    v_min: float = Field(0.0, ge=0, description="m/s")
-    v_max: float = Field(0.8, gt=0, description="m/s")
-    w_max_deg: float = Field(40.0, gt=0, le=720, description="deg/s")
-    a_v: float = Field(0.2, gt=0, description="linear acceleration limit, m/s^2")
-    a_w_deg: float = Field(50.0, gt=0, description="angular acceleration limit, deg/s^2")
+    safety_distance: float = Field(0.75, gt=0, description="m; d_safe of the paper (Table 6)")
+    v_min: float = Field(0.0, ge=0, description="m/s; the lowest linear speed")
+    v_max: float = Field(0.8, gt=0, description="m/s; the highest linear speed (paper Table 6)")
+    w_max_deg: float = Field(40.0, gt=0, le=720, description="deg/s; the highest turn rate, either way")
+    a_v: float = Field(0.2, gt=0, description="m/s^2; linear acceleration limit")
+    a_w_deg: float = Field(50.0, gt=0, description="deg/s^2; angular acceleration limit")
 
     @model_validator(mode="after")
     def _speeds(self):
@@ -85,41 +91,74 @@ class RobotConfig(_Model):
 
 
 class LocalPlannerConfig(_Model):
-    dt: float = Field(0.1, gt=0, le=1.0, description="control cycle, s")
-    predict_time: float = Field(3.0, gt=0, le=30.0, description="rollout horizon, s")
-    v_res: float = Field(0.01, gt=0, description="m/s")
-    w_res_deg: float = Field(1.0, gt=0, description="deg/s")
+    dt: float = Field(0.1, gt=0, le=1.0, description="s, control cycle (paper Table 6)")
+    predict_time: float = Field(3.0, gt=0, le=30.0, description="s, rollout horizon (paper Table 6)")
+    v_res: float = Field(0.01, gt=0, description="m/s, speed sampling resolution")
+    w_res_deg: float = Field(1.0, gt=0, description="deg/s, turn-rate sampling resolution")
     v_samples: int = Field(21, ge=2, le=1001, description="at most this many speeds per window (coarser than v_res "
                                                           "when the window is wide)")
     w_samples: int = Field(41, ge=3, le=2001, description="at most this many turn rates per window")
     max_rollout_turn_deg: float = Field(180.0, ge=0, le=3600,
                                         description="deg; a rollout stops once it has turned this much "
                                                     "(0: followed for predict_time whatever its turn)")
-    weights: dict[str, float] = Field(default_factory=lambda: {"heading": 0.05, "safety": 0.1, "velocity": 0.2})
-    safety_form: Literal["endpoint", "guarded", "trajectory"] = "guarded"
-    saturation: bool = True
-    k_sat: float = Field(2.0, gt=0, description="d_sat = k_sat * d_safe")
-    saturation_reference: Literal["cell-centre", "gap"] = "cell-centre"
-    dynamic_obstacles: Literal["ignore", "current", "predictive"] = "current"
-    predictive_footprints: Literal["both", "velocity"] = "both"
-    guidance: Literal["path", "target"] = "path"
-    initial_heading: Literal["path", "fixed", "target"] = "path"
-    initial_heading_deg: float = 0.0
-    weighting: str = "adaptive-2"
-    weighting_params: dict[str, Any] = Field(default_factory=dict)
-    rho_mode: Literal["trajectory-end", "per-candidate"] = "trajectory-end"
-    replan: bool = False
-    max_replans: int = Field(3, ge=0)
-    goal_visibility: bool = False
-    replan_around_obstacles: bool = False
-    visibility_replan_after: float = Field(2.0, gt=0, description="s")
-    goal_tolerance: float = Field(0.2, gt=0, description="m")
-    switch_radius: float = Field(1.0, gt=0, description="cells")
-    goal_speed_cap: bool = True
+    weights: dict[str, float] = Field(default_factory=lambda: {"heading": 0.05, "safety": 0.1, "velocity": 0.2},
+                                      description="evaluator plugin -> weight (alpha, beta0, gamma of the paper); "
+                                                  "0 switches a term off")
+    safety_form: Literal["endpoint", "guarded", "trajectory"] = Field(
+        "guarded", description="the safety term: endpoint (paper-literal: the gap at the rollout's end, braking "
+                               "checked against it) | guarded (the end gap; a rollout that touches on its way is "
+                               "refused, braking is checked against its minimum gap) | trajectory (the minimum "
+                               "gap along the rollout)")
+    saturation: bool = Field(True, description="cap the safety term's distance: dist = min(dist, k_sat * d_safe)")
+    k_sat: float = Field(2.0, gt=0, description="saturation multiple of d_safe: d_sat = k_sat * d_safe (paper: 2)")
+    saturation_reference: Literal["cell-centre", "gap"] = Field(
+        "cell-centre", description="what k_sat * d_safe is measured to: cell-centre (the paper's distances, to "
+                                   "obstacle cell centres: the gap saturates at k_sat * d_safe - radius - res/2) | "
+                                   "gap (d_sat = k_sat * d_safe on the gap itself)")
+    dynamic_obstacles: Literal["ignore", "current", "predictive"] = Field(
+        "current", description="the moving obstacles in the safety term: ignore (the static map only) | current "
+                               "(at their present positions) | predictive (moved at constant velocity to each "
+                               "rollout step)")
+    predictive_footprints: Literal["both", "velocity"] = Field(
+        "both", description="with dynamic_obstacles = predictive: both (a square blocks at its predicted and at "
+                            "its present footprint: it may stop or turn round) | velocity (the constant-velocity "
+                            "prediction only)")
+    guidance: Literal["path", "target"] = Field(
+        "path", description="path: local goals along the transition points of the global path | target: the "
+                            "Target only")
+    initial_heading: Literal["path", "fixed", "target"] = Field(
+        "path", description="the start heading: path (the bearing to the first transition point) | fixed "
+                            "(initial_heading_deg) | target (the bearing to the Target)")
+    initial_heading_deg: float = Field(0.0, description="deg, the start heading for initial_heading = fixed")
+    weighting: str = Field("adaptive-2", description="the safety-weight plugin: fixed | adaptive-1 | adaptive-2 | "
+                                                     "adaptive-3, or an installed one (`eadfa plugins`)")
+    weighting_params: dict[str, Any] = Field(default_factory=dict,
+                                             description="parameters of that plugin (`eadfa plugins`)")
+    rho_mode: Literal["trajectory-end", "per-candidate"] = Field(
+        "trajectory-end", description="where the occupancy rho of the safety weight is taken: trajectory-end "
+                                      "(at the end of the trajectory chosen at the previous step) | per-candidate "
+                                      "(at each rollout's end)")
+    replan: bool = Field(False, description="replan the global path from the current cell after a deadlock or no "
+                                            "progress")
+    max_replans: int = Field(3, ge=0, description="at most this many replans per run")
+    goal_visibility: bool = Field(False, description="advance past a transition point only if the next one is in "
+                                                     "sight, and (with replan) replan once the local goal has been "
+                                                     "out of sight for visibility_replan_after")
+    replan_around_obstacles: bool = Field(False, description="replans treat the cells under the moving squares as "
+                                                             "blocked")
+    visibility_replan_after: float = Field(2.0, gt=0, description="s; with goal_visibility and replan: how long the "
+                                                                  "local goal may be out of sight before a replan")
+    goal_tolerance: float = Field(0.2, gt=0, description="m; reached when closer than this to the Target")
+    switch_radius: float = Field(1.0, gt=0, description="cells; the local goal advances within this distance of it")
+    goal_speed_cap: bool = Field(True, description="v <= sqrt(2 a_v d_goal) near the Target, and slow enough to "
+                                                   "turn onto it")
     turn_in_place_deg: float | None = Field(None, gt=0, le=180,
-                                            description="deg; slow to turn_speed while the local goal is this far off the heading")
-    turn_speed: float = Field(0.1, ge=0, description="m/s")
-    clearance_cap: float = Field(5.0, gt=0, description="m; obstacles farther than this are not seen")
+                                            description="deg; slow to turn_speed while the local goal is this far off the "
+                                                        "heading (unset: off)")
+    turn_speed: float = Field(0.1, ge=0, description="m/s; the speed limit while turning toward the local goal "
+                                                     "(turn_in_place_deg)")
+    clearance_cap: float = Field(5.0, gt=0, description="m; obstacles farther than this do not change the safety "
+                                                        "term")
 
     @field_validator("weights")
     @classmethod
@@ -137,36 +176,48 @@ class LocalPlannerConfig(_Model):
 
 
 class SimConfig(_Model):
-    seed: int = Field(0, ge=0)
-    max_time: float = Field(600.0, gt=0, description="simulated s before 'timeout'")
-    wall_time_limit: float = Field(0.0, ge=0, description="wall-clock s per run, 0 = none")
-    deadlock_time: float = Field(10.0, gt=0, description="s")
-    deadlock_dist: float = Field(0.1, gt=0, description="m")
-    no_progress_time: float = Field(30.0, gt=0, description="s")
-    no_progress_dist: float = Field(0.5, gt=0, description="m")
-    pause_radius: float = Field(1.5, ge=0, description="m: deadlock clocks pause while an obstacle is this close")
-    moving_threshold: float = Field(0.05, ge=0, description="m/s: robot 'moving' at a contact")
-    stop_on_collision: bool = False
-    jitter: bool = False
-    jitter_pos: float = Field(0.1, ge=0, description="m")
-    jitter_speed: float = Field(0.05, ge=0, lt=1, description="fraction")
-    jitter_start_pos: float = Field(0.0, ge=0, description="m, start x and y each in +-this (0: off)")
-    jitter_start_heading_deg: float = Field(0.0, ge=0, le=180, description="degrees, initial heading in +-this")
-    sensing_noise: float = Field(0.0, ge=0, description="m, std of the obstacle centres the local planner reads")
+    seed: int = Field(0, ge=0, description="recorded in every result; drives the jitter")
+    max_time: float = Field(600.0, gt=0, description="s simulated, then the outcome 'timeout'")
+    wall_time_limit: float = Field(0.0, ge=0, description="s of wall clock per run, 0 = no limit")
+    deadlock_time: float = Field(10.0, gt=0, description="s; deadlock: a net displacement below deadlock_dist over "
+                                                         "this time")
+    deadlock_dist: float = Field(0.1, gt=0, description="m; see deadlock_time")
+    no_progress_time: float = Field(30.0, gt=0, description="s; no progress: no gain of no_progress_dist toward the "
+                                                            "Target and no new point in this time")
+    no_progress_dist: float = Field(0.5, gt=0, description="m; see no_progress_time")
+    pause_radius: float = Field(1.5, ge=0, description="m; both clocks pause while a moving obstacle is this close")
+    moving_threshold: float = Field(0.05, ge=0, description="m/s; a contact begun at this speed or more is "
+                                                            "'robot moving'")
+    stop_on_collision: bool = Field(False, description="end the run at the first contact")
+    jitter: bool = Field(False, description="perturb the obstacles' starts (+-jitter_pos) and speeds "
+                                            "(+-jitter_speed) by the seed")
+    jitter_pos: float = Field(0.1, ge=0, description="m; each obstacle's start shifted in +-this per axis "
+                                                      "(with jitter)")
+    jitter_speed: float = Field(0.05, ge=0, lt=1, description="fraction; each obstacle's speed scaled by 1 +- this "
+                                                              "(with jitter)")
+    jitter_start_pos: float = Field(0.0, ge=0, description="m; the start's x and y each shifted in +-this (the "
+                                                           "global path is planned from there; 0: off)")
+    jitter_start_heading_deg: float = Field(0.0, ge=0, le=180, description="deg; the initial heading shifted in "
+                                                                           "+-this (0: off)")
+    sensing_noise: float = Field(0.0, ge=0, description="m; std of a Gaussian error on the moving obstacles' centres "
+                                                        "as the local planner reads them, every step")
 
 
 class ObstacleConfig(_Model):
-    name: str = ""
-    kind: Literal["linear", "pingpong", "waypoints"]
-    size: float = Field(0.8, gt=0, description="side of the square, m")
-    start: tuple[float, float] | None = None
-    velocity: tuple[float, float] | None = None
-    stop_at: tuple[float, float] | None = None
-    stop_time: float | None = Field(None, ge=0)
-    points: list[tuple[float, float]] | None = None
+    name: str = Field("", description="a label for the obstacle (empty: 'obstacle N', N counted from 1)")
+    kind: Literal["linear", "pingpong", "waypoints"] = Field(
+        description="the motion: linear (start + velocity * t) | pingpong (back and forth between two points) | "
+                    "waypoints (along a polyline)")
+    size: float = Field(0.8, gt=0, description="m, side of the square")
+    start: tuple[float, float] | None = Field(None, description="m, the centre at t = 0 (linear)")
+    velocity: tuple[float, float] | None = Field(None, description="m/s (linear)")
+    stop_at: tuple[float, float] | None = Field(None, description="m, optional (linear): stays there once reached")
+    stop_time: float | None = Field(None, ge=0, description="s, optional (linear): stops at this time")
+    points: list[tuple[float, float]] | None = Field(None, description="m (pingpong: two points; waypoints: the "
+                                                                       "polyline)")
     speed: float = Field(0.0, ge=0, description="m/s (pingpong, waypoints)")
-    loop: bool = True
-    start_time: float = Field(0.0, ge=0, description="s: waits at its first point until then")
+    loop: bool = Field(True, description="waypoints: back to the first point, else stop at the last")
+    start_time: float = Field(0.0, ge=0, description="s; waits at its first point until then")
     group: str | None = Field(None, description="obstacles of one group share their jitter draws")
 
     @model_validator(mode="after")
@@ -185,14 +236,20 @@ class ObstacleConfig(_Model):
 
 
 class OptimizerInstance(_Model):
-    plugin: str
-    params: dict[str, Any] = Field(default_factory=dict)
+    plugin: str = Field(description="the optimizer plugin this instance runs (`eadfa plugins --kind optimizer`)")
+    params: dict[str, Any] = Field(default_factory=dict, description="that plugin's parameters")
 
 
 class GlobalPlannerConfig(_Model):
-    optimizers: list[str] = Field(default_factory=lambda: ["once", "twice", "thrice"])
-    instances: dict[str, OptimizerInstance] = Field(default_factory=dict)
-    threshold: Literal["astar", "d_safe"] = "astar"
+    optimizers: list[str] = Field(default_factory=lambda: ["once", "twice", "thrice"],
+                                  description="the optimiser chain, by instance name or plugin name; [] or "
+                                              "[\"none\"] = A* only")
+    instances: dict[str, OptimizerInstance] = Field(default_factory=dict,
+                                                    description="optimiser instances by name: the plugin each runs "
+                                                                "and its parameters")
+    threshold: Literal["astar", "d_safe"] = Field(
+        "astar", description="clearance kept by the optimisers: astar = min(d_safe, the A* path's own minimum "
+                             "clearance) | d_safe = d_safe itself (stricter: often deletes only collinear points)")
     cost_weight: float = Field(2.0, ge=0, le=1000.0,
                                description="a move costs its length * (1 + cost_weight * the cell's inflation cost)")
 
@@ -208,20 +265,26 @@ class PluginsConfig(_Model):
 
 
 class Scenario(_Model):
-    name: str = "custom"
-    description: str = ""
-    planner: str = Field("ea-dfa", description="a planner preset: configs/planners/NAME.toml")
-    map: MapConfig = Field(default_factory=MapConfig)
-    start: tuple[float, float] | None = None
-    goal: tuple[float, float] | None = None
-    robot: RobotConfig = Field(default_factory=RobotConfig)
-    global_planner: GlobalPlannerConfig = Field(default_factory=GlobalPlannerConfig)
-    local_planner: LocalPlannerConfig = Field(default_factory=LocalPlannerConfig)
-    sim: SimConfig = Field(default_factory=SimConfig)
-    obstacles: list[ObstacleConfig] = Field(default_factory=list)
+    name: str = Field("custom", description="scenario name, recorded in every result")
+    description: str = Field("", description="free text about the scenario")
+    planner: str = Field("ea-dfa", description="a planner preset, configs/planners/NAME.toml: ea-dfa (the paper's "
+                                               "method) | ea-dfa+ (ours) | dwa (traditional DWA)")
+    map: MapConfig = Field(default_factory=MapConfig, description="the map and how it is read")
+    start: tuple[float, float] | None = Field(None, description="m, the Start [x, y], world frame (x right, y up, "
+                                                                "origin the map's lower-left corner)")
+    goal: tuple[float, float] | None = Field(None, description="m, the Target [x, y], world frame")
+    robot: RobotConfig = Field(default_factory=RobotConfig, description="the robot's shape and limits")
+    global_planner: GlobalPlannerConfig = Field(default_factory=GlobalPlannerConfig,
+                                                description="A* and the optimiser chain")
+    local_planner: LocalPlannerConfig = Field(default_factory=LocalPlannerConfig,
+                                              description="the DWA local planner")
+    sim: SimConfig = Field(default_factory=SimConfig, description="the simulation: time limits, failure clocks, "
+                                                                  "seeded perturbations")
+    obstacles: list[ObstacleConfig] = Field(default_factory=list, description="the moving obstacles, a list of "
+                                                                              "[[obstacles]] tables")
     scene: SceneConfig | None = Field(None, description="a generated scene: the map, start, goal (and obstacles) "
                                                         "come from a seeded generator")
-    plugins: PluginsConfig = Field(default_factory=PluginsConfig)
+    plugins: PluginsConfig = Field(default_factory=PluginsConfig, description="where plugins come from")
     metrics: dict[str, dict[str, Any]] = Field(default_factory=dict,
                                                description="metric plugin -> its parameters (docs/metrics.md)")
 

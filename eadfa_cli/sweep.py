@@ -43,11 +43,12 @@ def aggregate_key(metric: str) -> str:
 
 class SweepConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    name: str = "sweep"
-    description: str = ""
-    scenarios: list[str] = Field(min_length=1)
-    planners: list[str] = Field(default_factory=lambda: ["ea-dfa"], min_length=1)
-    runs: int = Field(1, ge=1)
+    name: str = Field("sweep", description="the sweep's name: the default output folder out/sweeps/NAME")
+    description: str = Field("", description="free text, shown at the top of the report")
+    scenarios: list[str] = Field(min_length=1, description="bundled scenario names or scenario files")
+    planners: list[str] = Field(default_factory=lambda: ["ea-dfa"], min_length=1,
+                                description="planner presets, each run on every scenario")
+    runs: int = Field(1, ge=1, description="seeded runs per cell (--runs overrides it)")
     seed: int = Field(0, ge=0, description="first seed; run i of a cell uses seed + i")
     base: dict[str, Any] = Field(default_factory=dict, description="dotted key -> value, every run")
     grid: dict[str, list[Any]] = Field(default_factory=dict, description="dotted key -> values (product)")
