@@ -177,8 +177,8 @@ class LocalPlannerConfig(_Model):
 
 class SimConfig(_Model):
     seed: int = Field(0, ge=0, description="recorded in every result; drives the jitter")
-    max_time: float = Field(600.0, gt=0, description="s simulated, then the outcome 'timeout'")
-    wall_time_limit: float = Field(0.0, ge=0, description="s of wall clock per run, 0 = no limit")
+    max_time: float = Field(600.0, gt=0, description="s, simulated time before the outcome 'timeout'")
+    wall_time_limit: float = Field(0.0, ge=0, description="s, wall-clock time per run (0: no limit)")
     deadlock_time: float = Field(10.0, gt=0, description="s; deadlock: a net displacement below deadlock_dist over "
                                                          "this time")
     deadlock_dist: float = Field(0.1, gt=0, description="m; see deadlock_time")
@@ -210,12 +210,12 @@ class ObstacleConfig(_Model):
                     "waypoints (along a polyline)")
     size: float = Field(0.8, gt=0, description="m, side of the square")
     start: tuple[float, float] | None = Field(None, description="m, the centre at t = 0 (linear)")
-    velocity: tuple[float, float] | None = Field(None, description="m/s (linear)")
+    velocity: tuple[float, float] | None = Field(None, description="m/s, the velocity [vx, vy] (linear)")
     stop_at: tuple[float, float] | None = Field(None, description="m, optional (linear): stays there once reached")
     stop_time: float | None = Field(None, ge=0, description="s, optional (linear): stops at this time")
     points: list[tuple[float, float]] | None = Field(None, description="m (pingpong: two points; waypoints: the "
                                                                        "polyline)")
-    speed: float = Field(0.0, ge=0, description="m/s (pingpong, waypoints)")
+    speed: float = Field(0.0, ge=0, description="m/s, the speed along the points (pingpong, waypoints)")
     loop: bool = Field(True, description="waypoints: back to the first point, else stop at the last")
     start_time: float = Field(0.0, ge=0, description="s; waits at its first point until then")
     group: str | None = Field(None, description="obstacles of one group share their jitter draws")

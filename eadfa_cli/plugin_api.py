@@ -7,12 +7,6 @@ validates a config's ``params`` table against it and passes the instance to ``__
 Kinds in this release: ``optimizer``, ``evaluator`` (a term of the DWA objective),
 ``weighting`` (the safety weight) and ``metric`` (numbers computed from a finished run's
 record); their base classes below say what each must do.
-
-``optimizer`` — a global-path optimiser. One method, ``optimise(points, ctx) -> points``:
-    ``points`` is an (n, 2) float array of world coordinates (m), Start first, Target last;
-    the result must keep Start and Target, never add points, never lengthen the path, and keep
-    every segment at clearance >= ``ctx.d_th`` (``ctx.segment_clear``). One class may be
-    configured several times under different instance names (``relax`` forward and reverse).
 """
 
 from __future__ import annotations
@@ -162,7 +156,7 @@ class Evaluator(Plugin):
 class Weighting(Plugin):
     """Base of ``weighting`` plugins: the safety weight for this step.
 
-    ``beta(beta0, rho) -> beta`` where ``rho`` is the obstacle occupancy of SPEC §4.4 (0..1): a
+    ``beta(beta0, rho) -> beta`` where ``rho`` is the obstacle occupancy (0..1): a
     float (one value per step, ``rho_mode = "trajectory-end"``) or a per-candidate array
     (``"per-candidate"``), and beta is of the same shape.
     """
@@ -174,7 +168,14 @@ class Weighting(Plugin):
 
 
 class GlobalOptimizer(Plugin):
-    """Base of ``optimizer`` plugins."""
+    """Base of ``optimizer`` plugins: a global-path optimiser.
+
+    ``optimise(points, ctx) -> points``: ``points`` is an (n, 2) float array of world coordinates
+    (m), Start first, Target last; the result must keep Start and Target, never add points, never
+    lengthen the path, and keep every segment at clearance >= ``ctx.d_th`` (``ctx.segment_clear``).
+    One class may be configured several times under different instance names (``relax`` forward
+    and reverse).
+    """
 
     plugin_kind: ClassVar[str] = "optimizer"
     plugin_name: ClassVar[str] = ""

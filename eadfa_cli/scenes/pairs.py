@@ -20,9 +20,9 @@ from . import Scene
 
 class Params(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    min_distance: float = Field(5.0, ge=0.0, description="m, straight line from start to goal")
-    max_distance: float = Field(25.0, gt=0.0, description="m")
-    clearance_margin: float = Field(0.1, ge=0.0, description="m beyond the inscribed radius at start and goal")
+    min_distance: float = Field(5.0, ge=0.0, description="m, straight line from start to goal, at least")
+    max_distance: float = Field(25.0, gt=0.0, description="m, straight line from start to goal, at most")
+    clearance_margin: float = Field(0.1, ge=0.0, description="m, clearance beyond the inscribed radius at start and goal")
     tries: int = Field(200, ge=1, le=100_000, description="draws before giving up")
 
 
