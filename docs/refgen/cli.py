@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import enum
+import types
 import typing
 from typing import Any, Literal
 
 from .markdown import HEADER, bounds, code, docs, escape, slug, table, toml
+
+PYTHON_TYPES = {str: "text", int: "integer", float: "number", bool: "boolean"}
+CLICK_TYPES = {"integer range": "integer", "float": "number", "float range": "number"}
 
 
 def _commands(cmd, ctx) -> list[tuple[Any, Any]]:
@@ -18,23 +23,32 @@ def _commands(cmd, ctx) -> list[tuple[Any, Any]]:
     return found
 
 
+def _choices(values) -> str:
+    return " \\| ".join(str(getattr(v, "value", v)) for v in values)
+
+
 def _cli_type(p) -> str:
-    desc = getattr(p, "type_descriptor", None)  # typer >= 0.23 keeps the annotation; click keeps a ParamType
-    ann = getattr(desc, "annotation", None)
-    if ann is None:
+    """``integer, ≥ 1``, ``flag``, ``png | svg``, ``text, repeatable``: what the parameter takes."""
+    ann = getattr(getattr(p, "type_descriptor", None), "annotation", None)  # newer typer: the annotation
+    if ann is None:  # older typer: click's ParamType
         ptype = getattr(p, "type", None)
         name = getattr(ptype, "name", "text")
         choices = getattr(ptype, "choices", None)
-        label = " \\| ".join(str(c) for c in choices) if choices else name
+        label = _choices(choices) if choices else CLICK_TYPES.get(name, name)
         lo, hi = getattr(ptype, "min", None), getattr(ptype, "max", None)
     else:
-        inner = typing.get_args(ann)[0] if typing.get_origin(ann) in (list, tuple) else ann
+        args = [a for a in typing.get_args(ann) if a is not type(None)]
+        inner = args[0] if typing.get_origin(ann) in (list, tuple, typing.Union, types.UnionType) else ann
+        inner = typing.get_args(inner)[0] if typing.get_origin(inner) in (list, tuple) else inner
         if typing.get_origin(inner) is Literal:
-            label = " \\| ".join(str(c) for c in typing.get_args(inner))
+            label = _choices(typing.get_args(inner))
+        elif isinstance(inner, type) and issubclass(inner, enum.Enum):
+            label = _choices(inner)
         else:
-            label = {str: "text", int: "integer", float: "number", bool: "boolean"}.get(
-                inner, getattr(inner, "__name__", str(inner)).lower())
+            label = PYTHON_TYPES.get(inner, getattr(inner, "__name__", str(inner)).lower())
         lo, hi = getattr(p, "min", None), getattr(p, "max", None)
+    if getattr(p, "count", False):
+        return "flag, repeatable (counted)"
     if getattr(p, "is_flag", False):
         label = "flag"
     if getattr(p, "multiple", False):
@@ -60,6 +74,12 @@ def _cli_default(p) -> str:
     return "(dynamic)" if callable(d) else code(toml(d))
 
 
+def _short_first(names: list[str]) -> list[str]:
+    """``-h``, ``--help``: short names first; a fixed order (click builds the help option's names
+    from a set, whose order changes from run to run)."""
+    return sorted(names, key=lambda o: (o.startswith("--"), o))
+
+
 def _cli_section(cmd, ctx, root: str) -> list[str]:
     path = ctx.command_path
     out = [f"## {path}", "", *docs(cmd.help or "", root)]
@@ -83,7 +103,8 @@ def _cli_section(cmd, ctx, root: str) -> list[str]:
         out += ["Options:", ""]
         rows = []
         for p in opts:
-            flags = ", ".join(code(o) for o in p.opts) + "".join(f" / {code(o)}" for o in p.secondary_opts)
+            flags = ", ".join(code(o) for o in _short_first(p.opts))
+            flags += "".join(f" / {code(o)}" for o in _short_first(p.secondary_opts))
             text = p.help or ""
             if p.envvar:
                 text += f" (environment: {', '.join(p.envvar) if isinstance(p.envvar, (list, tuple)) else p.envvar})"

@@ -3,6 +3,7 @@ docstrings as blocks, values as TOML, heading anchors."""
 
 from __future__ import annotations
 
+import enum
 import inspect
 import json
 import re
@@ -70,6 +71,8 @@ def docs(text: str, command: str = "") -> list[str]:
 
 def toml(v: Any) -> str:
     """A default value as it would be written in a TOML file."""
+    if isinstance(v, enum.Enum):
+        v = v.value
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, str):
