@@ -147,10 +147,11 @@ def config_page() -> str:
     resolved, _raw = load_scenario()
     lines = [HEADER, "", "# Configuration reference", "",
              "Every key of a scenario file (TOML, YAML or JSON; `--set dotted.key=value` on the command line "
-             "uses the same keys). A scenario starts from the defaults below, the bundled `configs/default.toml` "
-             f"with the planner preset `{resolved.planner}`; the planner preset, the scenario file, the robot "
-             "model and each `--set` are applied over it, in that order. Keys not listed are refused, with the "
-             "file and the key named.", "",
+             "uses the same keys). The defaults below are those of the bundled `configs/default.toml` with the "
+             f"default planner preset, `{resolved.planner}`. Over `configs/default.toml` come, in this order: the "
+             "planner preset the scenario names, the scenario file, the command line's `--map`, `--start` and "
+             "`--goal`, the robot model `robot.model` names, and each `--set`. A key not listed here is "
+             "refused, with the file and the key named.", "",
              "Placeholders in a key: `N` an index into a list (from 0), `NAME` a name you choose. The parameters "
              "of plugins (`global_planner.instances.NAME.params`, `local_planner.weighting_params`, the tables "
              "of `[metrics]`) are listed with each plugin in [Plugins](plugins.md).", ""]
