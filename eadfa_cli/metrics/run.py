@@ -64,7 +64,7 @@ class RunMetrics:
 
 
 def _core(name: str, unit: str, definition: str) -> MetricInfo:
-    return MetricInfo(name, unit, definition, "SPEC §7")
+    return MetricInfo(name, unit, definition, "eadfa (docs/metrics.md)")
 
 
 #: The run's own numeric metrics (``RunMetrics`` fields) as the catalogue lists them.

@@ -30,7 +30,7 @@ def compare_section(sums: list[CellSum], sw: SweepConfig, out_dir: Path) -> Sect
     claims = claims_of(SWEEP)
     facts = plan_facts(sw, scenarios)
     sec = Section(["## The four scenarios: dwa, ea-dfa, ea-dfa+ (paper vs ours)", "",
-                   "The paper's EA-DFA is our `ea-dfa`; `ea-dfa+` is ours (SPEC §5) and has no paper row. "
+                   "The paper's EA-DFA is our `ea-dfa`; `ea-dfa+` is ours (docs/planners.md) and has no paper row. "
                    "Length, excess over the global path, travel time and speed are means over the runs that "
                    "reached the Target; contacts and outcomes count every run; the closest gap is the minimum "
                    "over the cell's runs. A cell whose seeds all gave the same run is one run "
