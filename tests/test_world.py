@@ -186,3 +186,40 @@ def test_contacts_are_counted_on_entering_and_tagged_moving_or_standing():
     assert [e["kind"] for e in events] == ["static", "static", "dynamic", "dynamic"]
     assert [e.get("robot") for e in events[2:]] == ["moving", "standing"]
     assert events[0]["t"] == pytest.approx(0.2)
+
+
+def test_only_an_obstacle_that_is_moving_pauses_the_clocks():
+    from eadfa_cli.kernels.world import obstacle_near
+
+    dyn = np.zeros(2, OBSTACLE_STATE)
+    dyn["x"], dyn["y"], dyn["half"] = [1.0, 5.0], [0.0, 0.0], 0.4
+    assert not obstacle_near(dyn, 0.0, 0.0, 1.5)  # parked 1 m away: waiting for it means nothing
+    dyn["vx"][0] = 0.3
+    assert obstacle_near(dyn, 0.0, 0.0, 1.5)      # the same square moving
+    assert not obstacle_near(dyn, 0.0, 0.0, 0.5)  # ... but beyond the radius plus its half side
+
+
+def test_every_kind_of_replan_counts_against_one_cap():
+    from types import SimpleNamespace
+
+    from eadfa_cli.sim.goals import LocalGoalTracker
+    from eadfa_cli.types import Grid
+
+    occ = np.zeros((10, 10), np.uint8)
+    occ[3:7, 5] = 1  # a wall between the robot and its local goal: the goal is out of sight
+    grid = Grid(occ=occ, res=1.0, origin=(0.0, 0.0))
+    cfg = SimpleNamespace(replan=True, max_replans=3, switch_radius=1.0, goal_visibility=True, guidance="path",
+                          visibility_replan_after=1.0)
+    path = np.array([[1.5, 5.5], [8.5, 5.5], [8.5, 8.5]])
+    planned = []
+
+    def replanner(x, y, dyn):
+        planned.append((x, y))
+        return path.copy()
+
+    tr = LocalGoalTracker(path, grid, cfg, replanner)
+    events: list = []
+    for step in range(200):  # 20 s behind the wall: a sight replan every second, until the cap
+        tr.goal(1.5, 5.5, 0.1 * step, np.zeros(0, OBSTACLE_STATE), events)
+    assert tr.replans == 3 and len(planned) == 3 and not tr.can_replan()
+    assert [e["reason"] for e in events] == ["goal_hidden"] * 3

@@ -194,10 +194,11 @@ def footprint_gaps(occ, res, ox, oy, radius, vertices, inscribed, x, y, theta, d
 
 @njit
 def obstacle_near(dyn, x, y, radius):
-    """Is a moving obstacle's centre closer to (x, y) than ``radius`` plus its half side?"""
+    """Is an obstacle that is moving now closer to (x, y) than ``radius`` plus its half side? One
+    that has stopped (or not yet started) does not count: waiting for it to pass means nothing."""
     for k in range(dyn.shape[0]):
         o = dyn[k]
-        if math.hypot(o.x - x, o.y - y) < radius + o.half:
+        if o.vx * o.vx + o.vy * o.vy > 1e-12 and math.hypot(o.x - x, o.y - y) < radius + o.half:
             return True
     return False
 

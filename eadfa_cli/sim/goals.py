@@ -58,9 +58,8 @@ class LocalGoalTracker:
     """The local goal P_k on the current global path, the replans, and every path planned.
 
     ``replanner(x, y, dyn) -> points`` plans anew from (x, y) (raises ``EadfaError`` when it
-    cannot). Replans after a deadlock or no progress are capped at ``max_replans``; ea-dfa+'s
-    goal-visibility replans (the local goal out of sight for ``visibility_replan_after`` s)
-    are counted apart.
+    cannot). Replans after a deadlock or no progress and ea-dfa+'s goal-visibility replans (the
+    local goal out of sight for ``visibility_replan_after`` s) share one cap, ``max_replans``.
     """
 
     def __init__(self, path: np.ndarray, grid: Grid, lp_cfg, replanner):
@@ -107,7 +106,7 @@ class LocalGoalTracker:
             self.hidden_since = None
         elif self.hidden_since is None:
             self.hidden_since = t
-        elif t - self.hidden_since >= self.cfg.visibility_replan_after:
+        elif t - self.hidden_since >= self.cfg.visibility_replan_after and self.replans < self.cfg.max_replans:
             self.hidden_since = None
             try:
                 points = self.replanner(x, y, dyn)
@@ -121,7 +120,8 @@ class LocalGoalTracker:
         return goal
 
     def can_replan(self) -> bool:
-        return self.cfg.replan and self.stuck_replans < self.cfg.max_replans
+        """Replans of both kinds share one cap, ``max_replans``."""
+        return self.cfg.replan and self.replans < self.cfg.max_replans
 
     def replan(self, x: float, y: float, t: float, dyn: np.ndarray, reason: str, events: list) -> bool:
         """A replan after ``reason`` (deadlock, no_progress); False when no path was found."""
