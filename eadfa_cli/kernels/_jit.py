@@ -1,12 +1,36 @@
 """The one place jit flags are set. ``NUMBA_DISABLE_JIT=1`` turns every kernel into Python."""
 
-from numba import njit as _njit
+from numba.core import config, types
+from numba.core.registry import CPUDispatcher
 
 JIT_FLAGS = {"cache": True, "nogil": True, "fastmath": False}
 
 
+class Kernel(CPUDispatcher):
+    """numba's CPU dispatcher, but a call from another kernel is compiled for its arguments' plain
+    types: a variable that holds a constant at one point of the caller (``k = 0`` before a loop)
+    no longer compiles a second specialisation for ``Literal[int](0)`` beside the ``int64`` one
+    (it did for ``stages._run_end`` and ``astar._sift_up``: 0.8 s and 0.3 s of a cold start).
+    No kernel asks for a literal, so the machine code run is the same."""
+
+    def get_call_template(self, args, kws):
+        return super().get_call_template(tuple(types.unliteral(a) for a in args),
+                                         {k: types.unliteral(v) for k, v in kws.items()})
+
+
+def _jit(fn, **options):
+    if config.DISABLE_JIT:
+        return fn
+    options = {**JIT_FLAGS, **options}
+    cache = options.pop("cache")
+    disp = Kernel(py_func=fn, locals={}, targetoptions={"nopython": True, "boundscheck": None, **options})
+    if cache:
+        disp.enable_caching()
+    return disp
+
+
 def njit(fn):
-    return _njit(**JIT_FLAGS)(fn)
+    return _jit(fn)
 
 
 def helper(fn):
@@ -15,11 +39,11 @@ def helper(fn):
     every call. Those counts are calls to atomic increments and decrements, one pair per array
     argument and call, and were a third of the stage kernels' time on the paper's maps, whose
     visibility tests take 0.1 us each. Same machine arithmetic otherwise."""
-    return _njit(_nrt=False, **JIT_FLAGS)(fn)
+    return _jit(fn, _nrt=False)
 
 
 def inline(fn):
     """``helper`` inlined by numba itself into each caller (``inline="always"``): for a small
     helper probed in a loop, where a call costs as much as its work. Each inlined site adds
     compile time, so callers should have one site."""
-    return _njit(inline="always", _nrt=False, **JIT_FLAGS)(fn)
+    return _jit(fn, inline="always", _nrt=False)
