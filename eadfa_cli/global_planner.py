@@ -95,32 +95,13 @@ def path_stats(points: np.ndarray, grid: Grid, field: np.ndarray, time_s: float)
                      turning_deg=math.degrees(turning), min_clearance=clearance, time_s=time_s)
 
 
-_WARM = False
+def warm_kernels(chain: list[ChainLink] = ()) -> None:
+    """Load the cached machine code (or compile it) of the planning kernels and those ``chain``'s
+    optimisers declare, once per process, before anything is timed, so stage times are warm
+    compute times (``warmup.py``)."""
+    from .warmup import PLAN, chain_units, ensure
 
-
-def warm_kernels() -> None:
-    """Load the cached machine code of the planning kernels (~0.2-0.4 s, once per process)
-    before anything is timed, so stage times are warm compute times. Compile time is the
-    benchmarks' business."""
-    global _WARM
-    if _WARM:
-        return
-    from .kernels.astar import astar_grid
-    from .kernels.geometry import first_clear_candidate, path_min_clearance, segment_clear
-    from .kernels.stages import path_shape, redundant_deletion, relax
-
-    occ = np.zeros((2, 2), np.uint8)
-    astar_grid(occ, 0, 3)
-    pts = np.array([[0.5, 0.5], [1.5, 1.5]])
-    path_min_clearance(occ, 1.0, 0.0, 0.0, pts, 1.0)
-    field = np.full((2, 2), 0.5)
-    first_clear_candidate(occ, field, 1.0, 0.0, 0.0, 0.5, 0.5, 1.5, 1.5, 0.5, 1.5, 0.1, 0.1)
-    segment_clear(occ, field, 1.0, 0.0, 0.0, 0.5, 0.5, 1.5, 1.5, 0.1)
-    path_shape(pts, field, 1.0, 0.0, 0.0)
-    corner = np.array([[0.5, 0.5], [1.5, 0.5], [1.5, 1.5]])
-    redundant_deletion(occ, field, 1.0, 0.0, 0.0, corner, 0.1)
-    relax(occ, field, 1.0, 0.0, 0.0, corner, 0.1, 0.1, False)
-    _WARM = True
+    ensure(PLAN + chain_units(chain))
 
 
 def astar_points(grid: Grid, start, goal, costmap: Costmap | None = None) -> tuple[np.ndarray, int, float]:
@@ -176,6 +157,7 @@ def plan(grid: Grid, start, goal, cfg: GlobalPlannerConfig | None = None, robot:
         cfg = defaults.global_planner if cfg is None else cfg
         robot = defaults.robot if robot is None else robot
     chain = build_chain(cfg, optimizers)
+    warm_kernels(chain)
     start = (float(start[0]), float(start[1]))
     goal = (float(goal[0]), float(goal[1]))
     if field is None:

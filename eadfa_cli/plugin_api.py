@@ -181,6 +181,10 @@ class GlobalOptimizer(Plugin):
     Params: ClassVar[type[BaseModel]] = NoParams
     #: one line for ``eadfa plugins``
     summary: ClassVar[str] = ""
+    #: the kernels ``optimise`` calls, named as for ``kernel()`` ("stages.relax"; the context's
+    #: ``segment_clear`` and ``first_clear_candidate`` are "geometry.segment_clear" and
+    #: "geometry.first_clear_candidate"): they are loaded or compiled before the stage is timed
+    kernels: ClassVar[tuple[str, ...]] = ()
 
     def optimise(self, points: np.ndarray, ctx: OptimiseContext) -> np.ndarray:  # pragma: no cover
         raise NotImplementedError

@@ -11,12 +11,13 @@ import numpy as np
 
 from ..config import Scenario
 from ..errors import EadfaError
-from ..global_planner import plan, warm_kernels
+from ..global_planner import plan
 from ..local_planner import LocalPlanner
 from ..maps import clearance_field
 from ..metrics import RunMetrics, run_metrics
 from ..obstacles import build_obstacles
 from ..types import Grid
+from ..warmup import ensure, units_for
 from .clocks import ProgressClocks
 from .contacts import ContactCounter
 from .goals import LocalGoalTracker, grid_with_obstacles
@@ -53,7 +54,7 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
     ``sim/perturb.py`` when they are on)."""
     seed = scn.sim.seed if seed is None else seed
     lp_cfg, sim, robot = scn.local_planner, scn.sim, scn.robot
-    warm_kernels()
+    ensure(units_for(scn, loop=True))  # compile or load every kernel of the run before the clock starts
     t_wall0 = time.perf_counter()
     if field_ is None:
         field_ = clearance_field(grid)

@@ -11,6 +11,7 @@ from eadfa_cli.registry import register
 @register("optimizer", "line-of-sight")
 class LineOfSight(GlobalOptimizer):
     summary = "greedy string pulling: from each kept point jump to the farthest path point it sees at d_th"
+    kernels = ("geometry.segment_clear",)
 
     def optimise(self, points: np.ndarray, ctx: OptimiseContext) -> np.ndarray:
         n = len(points)

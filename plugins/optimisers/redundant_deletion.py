@@ -11,6 +11,7 @@ from eadfa_cli.registry import register
 @register("optimizer", "redundant-deletion")
 class RedundantDeletion(GlobalOptimizer):
     summary = "paper stage 1: drop collinear points and points whose neighbours see each other at d_th"
+    kernels = ("stages.redundant_deletion",)
 
     def optimise(self, points: np.ndarray, ctx: OptimiseContext) -> np.ndarray:
         # the loop runs in one kernel: walk B with A = last kept point, C = the point after B;

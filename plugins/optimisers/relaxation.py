@@ -20,6 +20,7 @@ class RelaxParams(BaseModel):
 @register("optimizer", "relax")
 class Relaxation(GlobalOptimizer):
     summary = "paper stages 2/3: slide each point toward the next while the previous point still sees it"
+    kernels = ("stages.relax",)
     Params = RelaxParams
 
     def __init__(self, params: RelaxParams | None = None):
