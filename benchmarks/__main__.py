@@ -26,9 +26,7 @@ def main(argv=None) -> int:
 
     from rich.console import Console
 
-    console = Console()
-    if not console.is_terminal:
-        console = Console(width=200)
+    console = Console()  # the terminal's width (COLUMNS, else 80 when piped): wide tables come in parts
     machine = machine_info()
     console.print("[bold]Machine:[/] " + ", ".join(f"{k} {v}" for k, v in machine.items()))
     t_all = time.perf_counter()
@@ -39,7 +37,7 @@ def main(argv=None) -> int:
         tables = mod.run(args.quick, extra)
         elapsed = time.perf_counter() - t0
         for t in tables:
-            console.print(t.rich())
+            t.print(console)
             for n in t.notes:
                 console.print(f"  • {n}", style="dim")
         meta = {"mode": "quick" if args.quick else "full", "wall_time_s": round(elapsed, 1), **extra}

@@ -155,7 +155,7 @@ COMPILE_COLUMNS = [("kernel", "kernel", "s"), ("phase", "phase", "s"), ("median_
 
 def fmt(value, kind: str) -> str:
     if value is None or value == "":
-        return "–"
+        return "n/a"
     if kind == "ms":
         v = value * 1e3
         if v >= 1000:
@@ -199,20 +199,16 @@ class Table:
     def cells(self, row: dict) -> list[str]:
         return [fmt(row.get(k), f) for k, _, f in self.columns]
 
-    def rich(self):
-        from rich.table import Table as RTable
+    def print(self, console) -> None:
+        """The table on ``console``, as wide as it is: the leading text columns name a row and
+        are repeated in each part of a table too wide for it; no value is cut."""
+        from eadfa_cli.tablefit import Column, print_fitted
 
-        t = RTable(title=self.title, title_justify="left", show_lines=False)
-        for _, header, f in self.columns:
-            t.add_column(header, justify="left" if f == "s" else "right")
-        prev = None
-        for row in self.rows:
-            first = str(row.get(self.columns[0][0]))
-            if prev is not None and first != prev:
-                t.add_section()
-            prev = first
-            t.add_row(*self.cells(row))
-        return t
+        cells = [self.cells(row) for row in self.rows]
+        lead = next((i for i, (_, _, f) in enumerate(self.columns) if f != "s"), len(self.columns))
+        cols = [Column(header, [c[i] for c in cells], key=i < lead, justify="left" if f == "s" else "right")
+                for i, (_, header, f) in enumerate(self.columns)]
+        print_fitted(console, self.title, cols)
 
     def markdown(self) -> str:
         out = [f"### {self.title}", "", "| " + " | ".join(h for _, h, _ in self.columns) + " |",

@@ -279,7 +279,8 @@ def _get(rec: dict, dotted: str):
 def aggregate(records: list[dict], sw: SweepConfig) -> list[dict]:
     """Per cell: n, success rate, collision-free success rate, mean/std/95 % CI per metric
     (``aggregated_metrics``) over the runs that have a value of it (a metric is ``None`` where it
-    does not exist, e.g. path efficiency of a failed run; an errored run has none)."""
+    does not exist, e.g. path efficiency of a failed run; an errored run has none; the std and
+    the CI are ``None`` over a single value)."""
     metrics = aggregated_metrics()
     by_cell: dict[str, list[dict]] = {}
     order: list[Cell] = cells(sw)
@@ -309,8 +310,9 @@ def aggregate(records: list[dict], sw: SweepConfig) -> list[dict]:
                 row[f"{name}_mean"] = row[f"{name}_std"] = row[f"{name}_ci95"] = None
                 continue
             row[f"{name}_mean"] = stats.mean
-            row[f"{name}_std"] = stats.std
-            row[f"{name}_ci95"] = stats.ci95
+            # a spread needs two values: with one, the std and the CI are undefined (None), not 0
+            row[f"{name}_std"] = stats.std if stats.n > 1 else None
+            row[f"{name}_ci95"] = stats.ci95 if stats.n > 1 else None
         rows.append(row)
     return rows
 
