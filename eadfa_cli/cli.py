@@ -23,17 +23,20 @@ from .commands import robots as robots_cmd
 from .commands import scenes as scenes_cmd
 from .commands import simulate as simulate_cmd
 from .commands import sweep as sweep_cmd
+from .commands import warm as warm_cmd
 from .errors import EXIT_INPUT, EXIT_INTERNAL, EadfaError
 
+HELP_OPTIONS = ["-h", "--help"]
 app = typer.Typer(
     name="eadfa",
     help="Enhanced A*-DWA Fusion Algorithm (Bao et al., Biomimetics 2026): plan, simulate, sweep.\n\n"
+    "Data (tables, JSON, CSV) goes to stdout; messages, progress and errors to stderr.\n\n"
     "Exit codes: 0 success, 2 usage/config/input error, 3 planned but failed (no path, run not reached), "
     "1 internal error.",
-    add_completion=False,
+    add_completion=True,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
-    context_settings={"help_option_names": ["-h", "--help"]},
+    context_settings={"help_option_names": HELP_OPTIONS},
 )
 
 
@@ -50,17 +53,50 @@ def _root(
     """Enhanced A*-DWA Fusion Algorithm: plan, simulate, sweep."""
 
 
-app.command("plan", help=plan_cmd.__doc__)(plan_cmd.plan)
-app.command("simulate", help=simulate_cmd.__doc__)(simulate_cmd.simulate)
-app.command("render", help=render_cmd.__doc__)(render_cmd.render)
-app.command("sweep", help=sweep_cmd.__doc__)(sweep_cmd.sweep)
-app.command("report", help=report_cmd.__doc__)(report_cmd.report)
-app.command("metrics", help=metrics_cmd.__doc__)(metrics_cmd.metrics)
-app.command("plugins", help=plugins_cmd.__doc__)(plugins_cmd.plugins)
-app.command("robots", help=robots_cmd.__doc__)(robots_cmd.robots)
-scenes_app = typer.Typer(help=scenes_cmd.__doc__, no_args_is_help=True)
-scenes_app.command("generate", help=scenes_cmd.__doc__)(scenes_cmd.generate)
+
+def _summary(fn) -> str:
+    """A command's one line in ``eadfa --help``: its function's docstring."""
+    return (fn.__doc__ or "").strip().splitlines()[0]
+
+
+for _name, _mod, _fn in (("plan", plan_cmd, plan_cmd.plan), ("simulate", simulate_cmd, simulate_cmd.simulate),
+                         ("render", render_cmd, render_cmd.render), ("sweep", sweep_cmd, sweep_cmd.sweep),
+                         ("report", report_cmd, report_cmd.report), ("metrics", metrics_cmd, metrics_cmd.metrics),
+                         ("plugins", plugins_cmd, plugins_cmd.plugins), ("robots", robots_cmd, robots_cmd.robots),
+                         ("warm", warm_cmd, warm_cmd.warm)):
+    app.command(_name, help=_mod.__doc__, short_help=_summary(_fn))(_fn)
+scenes_app = typer.Typer(help=scenes_cmd.__doc__, short_help=_summary(scenes_cmd.generate), no_args_is_help=True)
+scenes_app.command("generate", help=scenes_cmd.__doc__, short_help=_summary(scenes_cmd.generate))(scenes_cmd.generate)
 app.add_typer(scenes_app, name="scenes")
+
+
+def _no_type(ctx) -> str:
+    return ""
+
+
+def _tidy(command) -> None:
+    """Help that reads well at 80 columns: a flag (``--help`` too) shows no ``<bool>`` type, as
+    it takes no value, and an argument no ``<str>``: its name says what it is."""
+    help_option = command.get_help_option(command.context_class(command, help_option_names=HELP_OPTIONS))
+    for param in [*getattr(command, "params", ()), *([help_option] if help_option is not None else [])]:
+        if getattr(param, "is_flag", False) and param.metavar is None:
+            param.metavar = ""
+        elif param.param_type_name == "argument":
+            param.display_type_rich = _no_type
+    for sub in getattr(command, "commands", {}).values():
+        _tidy(sub)
+
+
+def command():
+    """The click command of the app, tidied (built once per process)."""
+    global _COMMAND
+    if _COMMAND is None:
+        _COMMAND = typer.main.get_command(app)
+        _tidy(_COMMAND)
+    return _COMMAND
+
+
+_COMMAND = None
 
 
 def error_line(msg: str) -> None:
@@ -110,14 +146,15 @@ def main(argv: list[str] | None = None) -> None:
     warnings.showwarning = _show_warning
     no_args, usage, abort, click_exc, exit_exc = _click_exceptions()
     try:
-        rv = app(args=argv, prog_name="eadfa", standalone_mode=False)
+        rv = command().main(args=argv, prog_name="eadfa", standalone_mode=False)
     except no_args as exc:  # bare `eadfa`: show the help, not an error
         if exc.ctx is not None:
             print(exc.ctx.get_help())
         sys.exit(0)
     except usage as exc:
         cmd = exc.ctx.command_path if getattr(exc, "ctx", None) else "eadfa"
-        error_line(f"{cmd}: {exc.format_message()} (see {cmd} --help)")
+        where = cmd.partition(" ")[2]  # "plan" of "eadfa plan": the prefix already says eadfa
+        error_line(f"{where + ': ' if where else ''}{exc.format_message()} (see {cmd} --help)")
         sys.exit(EXIT_INPUT)
     except (KeyboardInterrupt, *abort):
         error_line("interrupted")

@@ -135,8 +135,8 @@ UNITS: dict[str, Unit] = {u.name: u for u in (
     Unit("line-of-sight", ("geometry.segment_clear", "geometry.first_clear_candidate"), 0.8, _line_of_sight),
     Unit("control-step", ("rollout.dwa_rollouts", "rollout.combine_footprints", "scoring.assess", "scoring.choose",
                           "world.advance", "world.obstacle_states", "world.obstacle_track", "world.obstacle_position"),
-         12.0, _control_step),
-    Unit("astar-large", ("astar._astar_general",), 1.5, _astar_large),
+         14.0, _control_step),
+    Unit("astar-large", ("astar._astar_general",), 3.5, _astar_large),
 )}
 #: what planning needs before its optimiser chain (A*, the clearance field, the stage statistics)
 PLAN = ("astar", "clearance-field", "clearance", "path-shape")
@@ -260,6 +260,12 @@ def _compile_in_workers(units: list[str], jobs: int) -> dict[str, float]:
     worker is left out: the caller compiles it again, and sees the error if it recurs)."""
     import multiprocessing as mp
 
+    from numba.core.registry import cpu_target
+
+    # numba's typing and target contexts are built on a process's first compile (~0.4 s): build
+    # them here, once, for every worker forked below
+    cpu_target.typing_context.refresh()
+    cpu_target.target_context.refresh()
     done: dict[str, float] = {}
     order = sorted(units, key=lambda n: -UNITS[n].cost_s)
     with mp.get_context("fork").Pool(min(jobs, len(units))) as pool:

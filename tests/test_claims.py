@@ -124,7 +124,10 @@ def test_the_reproduction_page_links_every_failing_verdict_to_its_reason(tmp_pat
     page.parent.mkdir()
     code, out, err = cli("report", *dirs, "--reproduction", str(page))
     assert code == 0, err
-    assert out.splitlines() == [f"{d}/report.md" for d in dirs] + [str(page)]
+    assert out == ""  # data only on stdout: a report is files, each confirmed on stderr, its page first
+    wrote = [line.removeprefix("eadfa: wrote ").split(" (")[0] for line in err.splitlines()]
+    assert [w for w in wrote if w.endswith(".md")] == [f"{d}/report.md" for d in dirs] + [str(page)]
+    assert all(f"{d}/verdicts.json" in wrote for d in dirs)
     text = page.read_text()
     assert text.startswith("# The paper's claims, reproduced") and "Measured at commit" in text
     vs = [v for d in dirs for v in verdicts(tmp_path / d).values()]

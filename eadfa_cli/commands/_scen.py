@@ -19,6 +19,10 @@ def run_scen(map_path: Path, scen_path: Path, limit: int | None, as_json: bool, 
         problems = problems[:limit]
     fmt = scn.map.format if scn.map.format != "auto" else ("movingai" if map_path.suffix == ".map" else "auto")
     grid = load_map(map_path, fmt, max_cells=scn.map.max_cells)
+    from ..kernels.astar import MAX_PACKED_SIDE
+    from ._common import prepare_kernels
+
+    prepare_kernels(("astar",) if max(grid.shape) <= MAX_PACKED_SIDE else ("astar-large",))
     t0 = time.perf_counter()
     recs = check_scen(grid, problems)
     total_s = time.perf_counter() - t0

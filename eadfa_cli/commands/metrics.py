@@ -1,14 +1,22 @@
 """Recompute the metrics of a saved run record, or list every metric.
 
-  eadfa metrics run.json                          every metric of a record of `eadfa simulate --out`
-  eadfa metrics run.json --metrics jerk_max,ttc_min --json
-  eadfa metrics run.json --set metrics.safety.d_safe=0.3
-  eadfa metrics --list                            names, units, definitions and references
+The run's own metrics (length, contacts, ...) are read from the record; the metric plugins' (smoothness, efficiency, safety and any installed) are computed again from its trajectory, so a record written by an older eadfa gains the metrics added since. A record that lacks what a metric needs is refused with the missing key named.
 
-The run's own metrics (length, contacts, ...) are read from the record; the metric plugins'
-(smoothness, efficiency, safety and any installed) are computed again from its trajectory, so a
-record written by an older eadfa gains the metrics added since. A record that lacks what a metric
-needs is refused with the missing key named. Exit codes: 0 done, 2 bad input.
+Examples:
+
+  # every metric of a record of `eadfa simulate --out`
+  eadfa metrics run.json
+
+  # two metrics, as JSON
+  eadfa metrics run.json --metrics jerk_max,ttc_min --json
+
+  # a metric parameter changed
+  eadfa metrics run.json --set metrics.safety.d_safe=0.3
+
+  # names, units, definitions and references
+  eadfa metrics --list
+
+Exit codes: 0 done, 2 bad input.
 """
 
 from __future__ import annotations
@@ -18,21 +26,29 @@ from typing import Annotated
 
 import typer
 
+from ._common import Quiet, Verbose
+
 
 def metrics(
     record: Annotated[str | None, typer.Argument(metavar="RUN", help="A run record (eadfa simulate --out).",
                                                  show_default=False)] = None,
-    names: Annotated[str | None, typer.Option("--metrics", help="Only these metrics: a,b,c (or 'all'; "
-                                                                "--list names them).")] = None,
-    set_: Annotated[list[str] | None, typer.Option("--set", help="A metric parameter: "
-                                                                 "metrics.PLUGIN.KEY=value (repeatable).")] = None,
+    names: Annotated[str | None, typer.Option("--metrics", metavar="A,B,..",
+                                              help="Only these metrics, or 'all' (--list names them).")] = None,
+    set_: Annotated[list[str] | None, typer.Option("--set", metavar="KEY=VALUE",
+                                                   help="A metric parameter: metrics.PLUGIN.KEY=value "
+                                                        "(repeatable).")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="One JSON object on stdout.")] = False,
-    list_: Annotated[bool, typer.Option("--list", help="List every metric: name, unit, definition, reference.")] = False,
+    list_: Annotated[bool, typer.Option("--list", help="List every metric: name, unit, definition, "
+                                                       "reference.")] = False,
+    quiet: Quiet = False,
+    verbose: Verbose = False,
 ) -> int:
     """Recompute the metrics of a saved run record (or --list every metric)."""
     from ..errors import ConfigError
     from ..metrics.catalogue import catalogue, parse_selection
+    from ._common import info, set_verbosity
 
+    set_verbosity(quiet, verbose)
     if list_:
         cat = catalogue()
         if as_json:
@@ -57,6 +73,8 @@ def metrics(
     from ..results import read_record, record_metrics
 
     doc = read_record(record)
+    info(f"record {record}: written by eadfa {doc.get('version')}, {doc.get('scenario')}, "
+         f"{doc.get('planner')}, seed {doc.get('seed')}")
     values = record_metrics(doc, list(set_ or []), selected, source=str(record))
     head = {"record": str(record), "version": doc.get("version"), "computed_by": __version__,
             **{k: doc.get(k) for k in ("scenario", "planner", "seed", "config_hash")}}

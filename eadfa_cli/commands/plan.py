@@ -1,12 +1,20 @@
 """Plan a global path: A* then the optimiser chain (default: the paper's three stages).
 
-  eadfa plan paper-20x20-s1                         a bundled scenario, by name
-  eadfa plan my-scenario.toml --plot path.png       a scenario file; draw every stage
-  eadfa plan --map office.yaml --start 1,2 --goal 30,12 --set map.inflation_radius=0.4
-  eadfa plan maze.map --scen maze.map.scen --limit 200 --json   check A* against Moving AI optima
+Examples:
 
-Coordinates are metres in the world frame (x right, y up, the map's lower-left corner at
-map.origin). Exit codes: 0 planned, 2 bad input, 3 no path (or a Moving AI mismatch).
+  # a bundled scenario, by name (eadfa plan --list names them)
+  eadfa plan paper-20x20-s1
+
+  # a scenario file; draw every stage
+  eadfa plan my-scenario.toml --plot path.png
+
+  # your own map, start and goal
+  eadfa plan --map office.yaml --start 1,2 --goal 30,12 --set map.inflation_radius=0.4
+
+  # check A* against Moving AI's optimal lengths
+  eadfa plan maze.map --scen maze.map.scen --limit 200 --json
+
+Coordinates are metres in the world frame (x right, y up, the map's lower-left corner at map.origin). With --json, stdout holds one JSON object, also when no path exists (its "outcome" says "no_path"). Exit codes: 0 planned, 2 bad input, 3 no path (or a Moving AI mismatch).
 """
 
 from __future__ import annotations
@@ -15,6 +23,8 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
+
+from ._common import Quiet, Verbose, complete
 
 _MAP_SUFFIXES = {".map", ".png", ".pgm", ".bmp", ".gif", ".jpg", ".jpeg", ".txt"}
 
@@ -38,33 +48,37 @@ def _point(text: str | None, what: str):
 
 def plan(
     scenario: Annotated[str | None, typer.Argument(
-        help="Bundled scenario name (see `eadfa plan --list`), scenario file (.toml/.yaml/.json), "
+        metavar="SCENARIO", autocompletion=complete("scenarios"),
+        help="Bundled scenario name (see --list), scenario file (.toml/.yaml/.json), "
              "or with --scen a Moving AI .map.", show_default=False)] = None,
-    map_file: Annotated[str | None, typer.Option("--map", help="Map file (text grid, image, ROS .yaml, Moving AI .map).")] = None,
-    robot: Annotated[str | None, typer.Option(help="A bundled robot model (see `eadfa robots`), applied over the "
+    map_file: Annotated[str | None, typer.Option("--map", metavar="FILE",
+                                                 help="Map file (text grid, image, ROS .yaml, Moving AI .map).")] = None,
+    robot: Annotated[str | None, typer.Option(metavar="NAME", autocompletion=complete("robots"),
+                                              help="A bundled robot model (see `eadfa robots`), applied over the "
                                                    "scenario's robot.")] = None,
-    start: Annotated[str | None, typer.Option(help="Start X,Y in metres (world frame).")] = None,
-    goal: Annotated[str | None, typer.Option(help="Target X,Y in metres (world frame).")] = None,
-    optimizers: Annotated[str | None, typer.Option(help="Comma-separated chain of optimiser instances or plugins, "
-                                                       "e.g. once,twice,thrice or los; 'none' = A* only.")] = None,
-    set_: Annotated[list[str] | None, typer.Option("--set", help="Override any config key: dotted.key=value (repeatable).")] = None,
+    start: Annotated[str | None, typer.Option(metavar="X,Y", help="Start in metres (world frame).")] = None,
+    goal: Annotated[str | None, typer.Option(metavar="X,Y", help="Target in metres (world frame).")] = None,
+    optimizers: Annotated[str | None, typer.Option(metavar="A,B,..", help="Chain of optimiser instances or "
+                                                                         "plugins, e.g. once,twice,thrice or "
+                                                                         "line-of-sight; 'none' = A* only.")] = None,
+    set_: Annotated[list[str] | None, typer.Option("--set", metavar="KEY=VALUE",
+                                                   help="Override any config key (repeatable).")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout, nothing else.")] = False,
-    plot: Annotated[str | None, typer.Option(help="Draw the map with every stage's path to this PNG.")] = None,
-    scen: Annotated[str | None, typer.Option(help="Moving AI .scen: plan every problem, compare with its optimal lengths.")] = None,
-    limit: Annotated[int | None, typer.Option(min=1, help="With --scen: only the first N problems.")] = None,
+    plot: Annotated[str | None, typer.Option(metavar="FILE", help="Draw the map with every stage's path.")] = None,
+    scen: Annotated[str | None, typer.Option(metavar="FILE", help="Moving AI .scen: plan every problem, compare "
+                                                                  "with its optimal lengths.")] = None,
+    limit: Annotated[int | None, typer.Option(min=1, metavar="N", help="With --scen: only the first N problems.")] = None,
     list_: Annotated[bool, typer.Option("--list", help="List the bundled scenarios and exit.")] = False,
+    quiet: Quiet = False,
+    verbose: Verbose = False,
 ) -> int:
     """Plan a global path: A* then the optimiser chain (the paper's three stages by default)."""
-    from ..bundled import bundled_scenarios
     from ..errors import ConfigError
+    from ._common import print_list, set_verbosity
 
+    set_verbosity(quiet, verbose)
     if list_:
-        from ..loading import read_config_file
-
-        for name, path in bundled_scenarios().items():
-            desc = read_config_file(path).get("description", "")
-            print(f"{name}\t{desc}")
-        return 0
+        return print_list("scenarios", as_json)
     if scenario and scen is None and map_file is None and Path(scenario).suffix.lower() in _MAP_SUFFIXES \
             and not scenario.endswith((".toml", ".yaml", ".yml", ".json")):
         map_file, scenario = scenario, None
@@ -100,9 +114,11 @@ def _run_plan(scenario, map_file, start, goal, optimizers, overrides, as_json, p
     if plot is not None:
         check_output_path(plot, "--plot")
     scn, _raw, grid = load_world(scenario, overrides, extra)
-    from ..errors import ConfigError
+    from ..errors import ConfigError, NoPathFound
+    from ..global_planner import build_chain, plan_document, stage_rows
     from ..global_planner import plan as run_planner
-    from ..global_planner import plan_document, stage_rows
+    from ..warmup import PLAN, chain_units
+    from ._common import info, prepare_kernels, scenario_source, wrote
 
     for what in ("start", "goal"):
         if getattr(scn, what) is None:
@@ -112,22 +128,40 @@ def _run_plan(scenario, map_file, start, goal, optimizers, overrides, as_json, p
         chain = [s.strip() for s in optimizers.split(",") if s.strip()]
         if not chain:
             raise ConfigError("empty optimiser chain (use 'none' for A* only)", source="--optimizers")
-    result = run_planner(grid, scn.start, scn.goal, scn.global_planner, scn.robot, chain, map_cfg=scn.map)
+    info(f"scenario {scn.name} ({scenario_source(_raw)}); map {grid.source}, "
+         f"{grid.shape[1]}x{grid.shape[0]} cells of {grid.res:g} m; robot {scn.robot.model}")
+    prepare_kernels(PLAN + chain_units(build_chain(scn.global_planner, chain)))
+    try:
+        result = run_planner(grid, scn.start, scn.goal, scn.global_planner, scn.robot, chain, map_cfg=scn.map)
+    except NoPathFound as exc:
+        if as_json:  # the failure as a result too: scripts read stdout, the exit code stays 3
+            print(json.dumps(failure_document(scn, grid, "no_path", str(exc))))
+        raise
     if plot is not None:
         from ..render.plot import plot_plan
 
         plot_plan(grid, result, plot, title=scn.name)
+        wrote(plot, "the map with every stage's path")
     if as_json:
-        print(json.dumps(plan_document(result, scn, grid)))
+        print(json.dumps({**plan_document(result, scn, grid), "outcome": "planned"}))
         return 0
     rows = stage_rows(result)
     from rich.console import Console
 
     from ..render.tables import plan_table
 
-    console = Console()
-    console.print(plan_table(rows, title=f"{scn.name}: global path (d_th = {result.d_th:.3f} m, "
-                                         f"{result.expansions} A* expansions)"))
-    if plot:
-        console.print(f"plot written to {plot}")
+    Console().print(plan_table(rows, title=f"{scn.name}: global path (d_th = {result.d_th:.3f} m, "
+                                           f"{result.expansions} A* expansions)"))
     return 0
+
+
+def failure_document(scn, grid, outcome: str, error: str) -> dict:
+    """The JSON of ``plan --json`` when planning fails: what was asked, the outcome, the error."""
+    from .. import __version__
+    from ..config import config_hash
+
+    return {"version": __version__, "config_hash": config_hash(scn), "scenario": scn.name,
+            "map": {"file": grid.source, "cols": grid.shape[1], "rows": grid.shape[0], "resolution": grid.res,
+                    "origin": list(grid.origin)},
+            "start": list(scn.start), "goal": list(scn.goal), "outcome": outcome, "error": error,
+            "stages": [], "path": None, "config": scn.model_dump(mode="json")}

@@ -1,19 +1,31 @@
-"""List the plugin registry: kind, name, parameters with defaults and units."""
+"""List the plugin registry: kind, name, parameters with defaults and units.
+
+Built-in plugins and those of installed packages (entry point group eadfa.plugins) alike. Exit codes: 0 done, 2 bad input.
+"""
 
 from __future__ import annotations
 
 import json
+from typing import Annotated
 
 import typer
 
+from ._common import Quiet, Verbose
+
 
 def plugins(
-    kind: str = typer.Option(None, "--kind", help="Only this kind (optimizer, evaluator, weighting, metric)."),
-    as_json: bool = typer.Option(False, "--json", help="One JSON object on stdout."),
+    kind: Annotated[str | None, typer.Option("--kind", metavar="KIND", help="Only this kind (optimizer, "
+                                                                          "evaluator, weighting, metric).")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="One JSON object on stdout.")] = False,
+    quiet: Quiet = False,
+    verbose: Verbose = False,
 ) -> None:
     """List the plugin registry: kind, name, parameters with defaults and units."""
     from .. import registry
     from ..errors import PluginError
+    from ._common import info, set_verbosity
+
+    set_verbosity(quiet, verbose)
 
     if kind is not None and kind not in registry.KINDS:
         raise PluginError(f"unknown plugin kind {kind!r} (kinds: {', '.join(registry.KINDS)})", source="--kind")
@@ -27,6 +39,8 @@ def plugins(
                                "description": f.description or "", "from_run": extra.get("from_run")})
             rows.append({"kind": k, "name": name, "class": f"{cls.__module__}.{cls.__qualname__}",
                          "summary": getattr(cls, "summary", ""), "params": params})
+    for r in rows:
+        info(f"{r['kind']} {r['name']}: {r['class']}")
     if as_json:
         print(json.dumps({"plugins": rows}, indent=2, default=str))
         return

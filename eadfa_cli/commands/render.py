@@ -1,10 +1,15 @@
-"""Redraw a saved run (``eadfa simulate --out RUN.json``) without re-running it, or explain one
-control step: every candidate's raw and normalised terms, the weights in force, and why it won
-or lost.
+"""Redraw a saved run (eadfa simulate --out RUN.json) without re-running it, or explain one control step: every candidate's raw and normalised terms, the weights in force, and why it won or lost.
 
+Examples:
+
+  # an animation and a plot of a saved run
   eadfa render run.json --gif run.gif --plot run.png
-  eadfa render run.json --step 120            why did it choose that (v, w) at step 120?
+
+  # why did it choose that (v, w) at step 120?
+  eadfa render run.json --step 120
   eadfa render run.json --step 120 --json
+
+Exit codes: 0 done, 2 bad input.
 """
 
 from __future__ import annotations
@@ -13,18 +18,23 @@ from typing import Annotated
 
 import typer
 
+from ._common import Quiet, Verbose
+
 REASON_SHORT = {"contact along the rollout": "contact", "cannot brake before the obstacle": "braking",
                 "above the goal-approach speed cap": "speed cap"}
 
 
 def render(
-    record: Annotated[str, typer.Argument(help="A run record written by `eadfa simulate --out`.")],
-    gif: Annotated[str | None, typer.Option(help="Write an animated GIF.")] = None,
-    plot: Annotated[str | None, typer.Option(help="Write a PNG: trajectory + linear-velocity curve.")] = None,
-    step: Annotated[int | None, typer.Option(min=0, help="Explain this control step's choice.")] = None,
+    record: Annotated[str, typer.Argument(metavar="RUN", help="A run record written by `eadfa simulate --out`.")],
+    gif: Annotated[str | None, typer.Option(metavar="FILE", help="Write an animated GIF.")] = None,
+    plot: Annotated[str | None, typer.Option(metavar="FILE", help="Write a picture: trajectory + "
+                                                                  "linear-velocity curve.")] = None,
+    step: Annotated[int | None, typer.Option(min=0, metavar="N", help="Explain this control step's choice.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="With --step: one JSON object on stdout.")] = False,
-    stride: Annotated[int, typer.Option(min=1, help="GIF: every N-th step.")] = 5,
-    fps: Annotated[float, typer.Option(min=0.5, max=60, help="GIF frames per second.")] = 10.0,
+    stride: Annotated[int, typer.Option(min=1, metavar="N", help="GIF: every N-th step.")] = 5,
+    fps: Annotated[float, typer.Option(min=0.5, max=60, metavar="FPS", help="GIF frames per second.")] = 10.0,
+    quiet: Quiet = False,
+    verbose: Verbose = False,
 ) -> int:
     """Redraw a saved run (GIF, plot) or explain one control step's choice."""
     import json
@@ -35,7 +45,9 @@ def render(
     from ..io import check_output_path
     from ..results import load_run
     from ..world import run_grid
+    from ._common import info, is_quiet, prepare_kernels, set_verbosity, wrote
 
+    set_verbosity(quiet, verbose)
     for opt, val in (("--gif", gif), ("--plot", plot)):
         if val is not None:
             check_output_path(val, opt)
@@ -44,18 +56,24 @@ def render(
     rec = load_run(record)
     scn = Scenario.model_validate(rec["config"])
     grid = run_grid(scn, rec["map_file"], int(rec["seed"]))
+    info(f"run {record}: {scn.name}, planner {rec.get('planner')}, seed {rec['seed']}, "
+         f"{len(rec['steps']['t'])} steps; map {rec['map_file']}")
     if plot:
         from ..render.run import plot_run
 
         plot_run(rec, grid, plot)
+        wrote(plot, "trajectory and speed")
     if gif:
         from ..render.run import write_gif
 
-        write_gif(rec, scn, grid, gif, stride=stride, fps=fps, progress=not as_json)
+        write_gif(rec, scn, grid, gif, stride=stride, fps=fps, progress=not (as_json or is_quiet()))
+        wrote(gif, "the animation")
     if step is None:
         return 0
     from ..render.run import explain_step
+    from ..warmup import LOOP
 
+    prepare_kernels(("clearance-field", *LOOP))
     dec, ex, _ = explain_step(rec, scn, grid, step)
     rows = []
     for i in range(len(ex.v)):

@@ -1,12 +1,19 @@
-"""Write DIR/report.md (+ plots, verdicts.json) for each sweep folder: our aggregated figures, and
-for the bundled paper sweeps (table4-saturation, table5-strategies, compare) the paper's own
-numbers beside ours with a verdict computed from the runs for each of the paper's claims
-(eadfa_cli/report/claims.toml). With --reproduction FILE, also one page of every claim of the
-folders given, with the commit the runs were made at.
+"""Write DIR/report.md (+ plots, verdicts.json) for each sweep folder.
 
+Our aggregated figures and, for the bundled paper sweeps (table4-saturation, table5-strategies, compare), the paper's own numbers beside ours with a verdict computed from the runs for each of the paper's claims (eadfa_cli/report/claims.toml). With --reproduction FILE, also one page of every claim of the folders given, with the commit the runs were made at.
+
+Examples:
+
+  # a sweep, then its report
   eadfa sweep table5-strategies --out out/t5 && eadfa report out/t5
-  eadfa report out/t5 --metrics jerk_mean,curvature_mean,ttc_min     one metrics table of these
-  eadfa report out/compare out/t4 out/t5 --reproduction docs/reproduction.md
+
+  # one metrics table of these
+  eadfa report out/t5 --metrics jerk_mean,curvature_mean,ttc_min
+
+  # the reproduction page of three sweeps
+  eadfa report out/compare out/t4 out/t5 --reproduction reproduction.md
+
+Each file written is named on stderr. Exit codes: 0 written, 2 bad input.
 """
 
 from __future__ import annotations
@@ -16,18 +23,26 @@ from typing import Annotated
 
 import typer
 
+from ._common import Quiet, Verbose
+
 
 def report(
-    out_dirs: Annotated[list[str], typer.Argument(metavar="DIR", help="Sweep --out folders (runs.jsonl, sweep.json).")],
-    metrics: Annotated[str | None, typer.Option("--metrics", help="The metrics table shows these: a,b,c or 'all' "
-                                                                  "(default: a table per metric plugin).")] = None,
+    out_dirs: Annotated[list[str], typer.Argument(metavar="DIR...", help="Sweep --out folders (runs.jsonl, "
+                                                                        "sweep.json).")],
+    metrics: Annotated[str | None, typer.Option("--metrics", metavar="A,B,..",
+                                                help="The metrics table shows these, or 'all' (default: a "
+                                                     "table per metric plugin).")] = None,
     reproduction: Annotated[str | None, typer.Option(
         "--reproduction", metavar="FILE",
         help="Also write the reproduction page (Markdown) of the folders' verdicts to FILE.")] = None,
+    quiet: Quiet = False,
+    verbose: Verbose = False,
 ) -> int:
     """Write DIR/report.md with plots, the paper's numbers and computed verdicts."""
     from ..report import write_report
+    from ._common import files_in, info, set_verbosity, wrote, wrote_since
 
+    set_verbosity(quiet, verbose)
     selected = None
     if metrics is not None:
         from ..metrics.catalogue import parse_selection
@@ -35,9 +50,11 @@ def report(
 
         selected = parse_selection(metrics, allowed=aggregated_metrics())
     for d in out_dirs:
-        print(write_report(Path(d), selected))
+        info(f"reading {Path(d) / 'sweep.json'} and {Path(d) / 'runs.jsonl'}")
+        before = files_in(d)
+        wrote_since(d, before, first=write_report(Path(d), selected))
     if reproduction:
         from ..report.reproduction import write_reproduction
 
-        print(write_reproduction([Path(d) for d in out_dirs], Path(reproduction)))
+        wrote(write_reproduction([Path(d) for d in out_dirs], Path(reproduction)), "the reproduction page")
     return 0

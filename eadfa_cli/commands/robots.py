@@ -1,8 +1,14 @@
 """List the bundled robot models (configs/robots/NAME.toml): footprint, speeds, accelerations.
 
-  eadfa robots                       a table
-  eadfa robots --json                one JSON object on stdout
-  eadfa simulate --robot jackal ...  use one (plan, simulate and sweep take --robot)
+Examples:
+
+  # a table; --json: one JSON object on stdout
+  eadfa robots
+
+  # use one (plan, simulate, sweep and scenes generate take --robot)
+  eadfa simulate --robot jackal
+
+Exit codes: 0 done.
 """
 
 from __future__ import annotations
@@ -10,6 +16,8 @@ from __future__ import annotations
 from typing import Annotated
 
 import typer
+
+from ._common import Quiet, Verbose
 
 
 def robot_override(name: str | None) -> list[str]:
@@ -27,10 +35,16 @@ def robot_override(name: str | None) -> list[str]:
 
 def robots(
     as_json: Annotated[bool, typer.Option("--json", help="One JSON object on stdout.")] = False,
+    quiet: Quiet = False,
+    verbose: Verbose = False,
 ) -> int:
     """List the bundled robot models: footprint, speed and acceleration limits."""
     import json
     import math
+
+    from ._common import info, set_verbosity
+
+    set_verbosity(quiet, verbose)
 
     from ..bundled import bundled_robots
     from ..footprint import footprint_of
@@ -41,6 +55,7 @@ def robots(
         scn, _ = load_scenario(None, [f'robot.model="{name}"'])
         rb, fp = scn.robot, footprint_of(scn.robot)
         first = path.read_text(encoding="utf-8").splitlines()[0].lstrip("# ").strip()
+        info(f"robot {name}: {path}")
         rows.append({"name": name, "file": path.name, "about": first, "footprint": fp.as_dict(),
                      "v_max": rb.v_max, "w_max": math.radians(rb.w_max_deg), "a_v": rb.a_v,
                      "a_w": math.radians(rb.a_w_deg), "safety_distance": rb.safety_distance,

@@ -1,15 +1,23 @@
 """Run a parameter sweep: every cell (scenario x planner x grid) x its seeded runs.
 
-  eadfa sweep table5-strategies --jobs 2 --out out/t5        a bundled sweep
+Examples:
+
+  # a bundled sweep (--list names them)
+  eadfa sweep table5-strategies --jobs 2 --out out/t5
+
+  # a sweep file of your own, its cells as CSV
   eadfa sweep my-sweep.toml --runs 5 --format csv > cells.csv
-  eadfa sweep table4-saturation --out out/t4 --resume         continue a killed sweep
-  eadfa sweep compare --dask tcp://scheduler:8786             the same runs on a Dask cluster
+
+  # continue a killed sweep
+  eadfa sweep table4-saturation --out out/t4 --resume
+
+  # the same runs on a Dask cluster
+  eadfa sweep compare --dask tcp://scheduler:8786
+
+  # other metrics in the table, and the report
   eadfa sweep compare --metrics jerk_mean,ttc_min,time_in_danger --report
 
-Finished runs stream to OUT/runs.jsonl (one JSON line each, readable by pandas/duckdb);
-the aggregated table (mean, std, 95 % CI per metric; success and collision-free rates) goes to
-stdout; --metrics chooses its columns (`eadfa metrics --list` names every metric). Exit codes:
-0 done, 2 bad input.
+Finished runs stream to OUT/runs.jsonl (one JSON line each, readable by pandas or duckdb). The aggregated table (mean and 95 % CI per metric; success and collision-free rates) goes to stdout, as wide as the terminal: a table too wide comes in parts, each with the cells' keys; a statistic that is undefined (the CI of one run) shows n/a. --metrics chooses its columns (`eadfa metrics --list` names every metric). Exit codes: 0 done, 2 bad input.
 """
 
 from __future__ import annotations
@@ -19,29 +27,48 @@ from typing import Annotated
 
 import typer
 
+from ._common import Quiet, Verbose, complete
+
 FORMATS = ("table", "csv", "json", "markdown", "latex")
 
 
 def sweep(
-    sweep_ref: Annotated[str, typer.Argument(metavar="SWEEP", help="Bundled sweep name or sweep file (.toml).")],
-    runs: Annotated[int | None, typer.Option(min=1, help="Runs per cell (overrides the file's).")] = None,
-    robot: Annotated[str | None, typer.Option(help="A bundled robot model (see `eadfa robots`) for every run.")] = None,
-    jobs: Annotated[int | None, typer.Option(min=1, help="Local worker processes (default: all cores).")] = None,
-    out: Annotated[str | None, typer.Option(help="Output folder (default: out/sweeps/NAME).")] = None,
-    resume: Annotated[bool, typer.Option("--resume", help="Continue OUT/runs.jsonl: run only what is missing.")] = False,
-    dask: Annotated[str | None, typer.Option(help="Address of a Dask distributed scheduler to run on.")] = None,
-    fmt: Annotated[str, typer.Option("--format", help="table | csv | json | markdown | latex (stdout).")] = "table",
-    quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
+    sweep_ref: Annotated[str | None, typer.Argument(metavar="SWEEP", autocompletion=complete("sweeps"),
+                                                    help="Bundled sweep name (see --list) or sweep file (.toml).",
+                                                    show_default=False)] = None,
+    runs: Annotated[int | None, typer.Option(min=1, metavar="N", help="Runs per cell (overrides the file's).")] = None,
+    robot: Annotated[str | None, typer.Option(metavar="NAME", autocompletion=complete("robots"),
+                                              help="A bundled robot model (see `eadfa robots`) for every "
+                                                   "run.")] = None,
+    jobs: Annotated[int | None, typer.Option(min=1, metavar="N", help="Local worker processes (default: all "
+                                                                      "cores).")] = None,
+    out: Annotated[str | None, typer.Option(metavar="DIR", help="Output folder (default: out/sweeps/NAME).")] = None,
+    resume: Annotated[bool, typer.Option("--resume", help="Continue OUT/runs.jsonl: run only what is "
+                                                          "missing.")] = False,
+    dask: Annotated[str | None, typer.Option(metavar="ADDRESS", help="A Dask distributed scheduler to run "
+                                                                     "on.")] = None,
+    fmt: Annotated[str, typer.Option("--format", metavar="FORMAT", help="table | csv | json | markdown | "
+                                                                        "latex (stdout).")] = "table",
     report: Annotated[bool, typer.Option("--report", help="Also write OUT/report.md (see `eadfa report`).")] = False,
-    metrics: Annotated[str | None, typer.Option("--metrics", help="Table columns (and the report's metrics "
-                                                                  "table): a,b,c or 'all' (mean, 95 % CI).")] = None,
+    metrics: Annotated[str | None, typer.Option("--metrics", metavar="A,B,..",
+                                                help="Table columns (and the report's metrics table), or "
+                                                     "'all' (mean, 95 % CI).")] = None,
+    list_: Annotated[bool, typer.Option("--list", help="List the bundled sweeps and exit.")] = False,
+    quiet: Quiet = False,
+    verbose: Verbose = False,
 ) -> int:
     """Run a parameter sweep (cells x seeded runs), streaming every run to OUT/runs.jsonl."""
     import os
 
     from ..errors import ConfigError
     from ..sweep import aggregate, load_sweep, run_specs, run_sweep
+    from ._common import info, prepare_kernels, print_list, set_verbosity, wrote
 
+    set_verbosity(quiet, verbose)
+    if list_:
+        return print_list("sweeps", fmt == "json")
+    if sweep_ref is None:
+        raise ConfigError("give a sweep: a bundled name (eadfa sweep --list) or a sweep file (.toml)")
     if fmt not in FORMATS:
         raise ConfigError(f"unknown format {fmt!r} (one of {', '.join(FORMATS)})", source="--format")
     from .robots import robot_override
@@ -63,6 +90,12 @@ def sweep(
         raise ConfigError("--out must be a folder", source=str(out_dir))
     total = len(run_specs(sw))
     jobs = jobs or os.cpu_count() or 1
+    info(f"sweep {sw.name}: {total} runs, {jobs} worker(s){', dask ' + dask if dask else ''}; out {out_dir}")
+    if dask is None:  # the workers fork from a process that loads the kernels: compile them first, once
+        from ..loading import load_scenario
+        from ..warmup import units_for
+
+        prepare_kernels(units_for(load_scenario(None)[0], loop=True), jobs)
     progress = None
     if not quiet:
         from rich.console import Console
@@ -96,26 +129,33 @@ def sweep(
         if progress is not None:
             progress.stop()
     rows = aggregate(records, sw)
+    wrote(out_dir / "runs.jsonl", f"{len(records)} runs")
+    wrote(out_dir / "sweep.json", "the sweep config")
     _emit(rows, fmt, sw, selected)
     import json
 
     from ..io import atomic_write_text
 
     atomic_write_text(out_dir / "cells.json", json.dumps({"sweep": sw.model_dump(mode="json"), "cells": rows}))
+    wrote(out_dir / "cells.json", f"{len(rows)} cells")
     if report:
         from ..report import write_report
+        from ._common import files_in, wrote_since
 
-        write_report(out_dir, selected)
+        before = files_in(out_dir)
+        wrote_since(out_dir, before, first=write_report(out_dir, selected))
     return 0
 
 
 def _emit(rows, fmt, sw, selected=None):
+    """The aggregated cells on stdout in ``fmt``."""
     import csv
     import io
     import json
     import sys
 
     from ..sweep import aggregate_key
+    from ..tablefit import NA
 
     swept = ["scenario", "planner", *sw.grid, *sw.zip]
     if selected is None:
@@ -139,7 +179,7 @@ def _emit(rows, fmt, sw, selected=None):
 
     def cell_text(v):
         if v is None:
-            return "-"
+            return NA
         if isinstance(v, float):
             return f"{v:.4g}"
         return str(v)
@@ -152,14 +192,49 @@ def _emit(rows, fmt, sw, selected=None):
         print("\n".join(text_table(head, body, fmt)))
         return
     from rich.console import Console
-    from rich.table import Table
 
-    t = Table(title=f"sweep {sw.name}: {len(rows)} cells")
-    body = [[cell_text(r.get(c)) for c in cols] for r in rows]
-    # no cell is cut: each column is as wide as its longest cell, the console as wide as them all
-    widths = [max([len(w) for w in c.split("_")] + [len(b[i]) for b in body]) for i, c in enumerate(cols)]
-    for c, width in zip(cols, widths):
-        t.add_column(c.replace("_", " "), justify="right" if c not in swept else "left", min_width=width)
-    for cells in body:
-        t.add_row(*cells)
-    Console(width=max(Console().width, 160, sum(widths) + 3 * len(cols) + 1)).print(t)
+    from ..tablefit import print_fitted
+
+    print_fitted(Console(), f"sweep {sw.name}: {len(rows)} cells", table_columns(rows, sw, selected),
+                 caption=f"metrics: mean ± 95 % CI half-width over a cell's runs; {NA}: undefined "
+                         "(the CI of one run, or no run with a value)")
+
+
+def key_text(v) -> str:
+    """A swept value in full: a whole float without its ``.0``, any other as Python writes it."""
+    if isinstance(v, float) and v.is_integer():
+        return f"{v:g}"
+    return str(v)
+
+
+def mean_ci_text(mean, ci) -> str:
+    """``mean ± CI`` (4 and 2 significant digits); n/a for what is undefined (the CI of one value)."""
+    from ..tablefit import NA
+
+    if mean is None:
+        return NA
+    return f"{mean:.4g} ± " + (NA if ci is None else f"{ci:.2g}")
+
+
+def table_columns(rows: list[dict], sw, selected: list[str] | None = None):
+    """The sweep table's columns (``tablefit.Column``): the swept keys (a dotted key by its last
+    part), n, the success rates, then mean ± 95 % CI of the metrics (``selected``, else length,
+    speed, travel time and contacts)."""
+    from ..metrics.catalogue import catalogue
+    from ..sweep import aggregate_key
+    from ..tablefit import Column
+
+    cols = [Column(k.rsplit(".", 1)[-1], [key_text(r.get(k)) for r in rows], key=True, justify="left")
+            for k in ["scenario", "planner", *sw.grid, *sw.zip]]
+    cols += [Column("n", [str(r["n"]) for r in rows]),
+             Column("success rate", [f"{r['success_rate']:.3g}" for r in rows]),
+             Column("clean success rate", [f"{r['clean_success_rate']:.3g}" for r in rows])]
+    cat = catalogue()
+    shown = selected or ["avg_speed", "length", "travel_time", "collisions.static", "collisions.dynamic"]
+    for m in shown:
+        key = aggregate_key(m)
+        unit = cat[m].unit if m in cat else ""
+        name = f"{m.split('.')[1]} contacts" if m.startswith("collisions.") else m.replace("_", " ")
+        cols.append(Column(f"{name}{' (' + unit + ')' if unit not in ('', 'count') else ''}",
+                           [mean_ci_text(r.get(f"{key}_mean"), r.get(f"{key}_ci95")) for r in rows]))
+    return cols

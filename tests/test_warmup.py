@@ -1,0 +1,148 @@
+"""The first run: which kernels compile, the note that says so, and compile time kept out of a
+run's compute_s and step_ms (eadfa_cli/warmup.py)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from dataclasses import replace
+
+import pytest
+from conftest import ROOT, eadfa_cmd
+
+from eadfa_cli import warmup
+
+# cheap units to compile for real in a fresh cache (under a second each)
+SMALL = ("path-shape", "clearance-field")
+
+PROBE = """
+import json, sys
+from eadfa_cli import warmup
+from eadfa_cli.commands._common import prepare_kernels, set_verbosity
+units = {units!r}
+before = warmup.cold(units)
+set_verbosity(False, True)
+prepare_kernels(units, jobs={jobs})
+print(json.dumps({{"before": before, "after": warmup.cold(units)}}))
+"""
+
+
+def _probe(cache: str, jobs: int) -> tuple[dict, list[str]]:
+    code = PROBE.format(units=list(SMALL), jobs=jobs)
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=300,
+                       env={**os.environ, "NUMBA_CACHE_DIR": cache})
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout.splitlines()[-1]), r.stderr.splitlines()
+
+
+def test_cold_says_what_would_compile_and_the_note_appears_only_then(tmp_path):
+    cache = str(tmp_path / "numba-cache")
+    doc, err = _probe(cache, jobs=2)  # two cold units: compiled at once in two forked workers
+    assert doc == {"before": list(SMALL), "after": []}
+    expected = warmup.estimate_s(list(SMALL), 2)
+    assert err[0] == f"eadfa: compiling kernels, once, ~{expected} s"
+    assert [line.split(":")[1].strip() for line in err[1:]] == [f"kernels {u}" for u in SMALL]
+    assert all(" compiled in " in line for line in err[1:])
+    doc, err = _probe(cache, jobs=2)  # another process: numba's cache holds them now
+    assert doc == {"before": [], "after": []}
+    assert err and not any("compiling" in line for line in err) and all(" loaded in " in line for line in err)
+
+
+def test_estimate_is_the_longest_worker_when_the_costliest_unit_goes_first(monkeypatch):
+    monkeypatch.setattr(warmup, "_can_fork", lambda: True)
+    monkeypatch.setattr(warmup, "NUMBA_START_S", 0.5)
+    costs = {"astar": 3.0, "relax": 4.0, "redundant-deletion": 2.5, "path-shape": 1.0}
+    for name, c in costs.items():
+        monkeypatch.setitem(warmup.UNITS, name, replace(warmup.UNITS[name], cost_s=c))
+    units = list(costs)
+    # one worker: 0.5 + 3 + 4 + 2.5 + 1 = 11; two: relax 4 | astar 3, then 2.5 -> the 3, 1 -> the 4:
+    # workers 5 and 5.5 -> 0.5 + 5.5 = 6; four: the longest unit, 0.5 + 4
+    assert [warmup.estimate_s(units, j) for j in (1, 2, 4)] == [11, 6, 5]
+    assert warmup.estimate_s([], 2) == 0
+
+
+def test_unknown_unit_and_unit_of():
+    assert warmup.unit_of("stages.relax") == "relax"
+    with pytest.raises(KeyError, match="no warm-up unit compiles kernel 'stages.nothing'"):
+        warmup.unit_of("stages.nothing")
+    with pytest.raises(KeyError, match="unknown warm-up unit"):
+        warmup.ensure(["nothing"])
+
+
+RUN = """
+import gc, json, sys
+from numba.core.dispatcher import Dispatcher
+from eadfa_cli import warmup
+from eadfa_cli.sim import simulate
+from eadfa_cli.world import load_world
+
+def overloads():
+    return {{f"{{d.py_func.__module__}}.{{d.py_func.__qualname__}}": sorted(map(str, d.overloads))
+            for d in gc.get_objects() if isinstance(d, Dispatcher) and d.py_func.__module__.startswith("eadfa_cli")}}
+
+scn, _, grid = load_world("paper-20x20-s2", {overrides!r} + ["sim.max_time=4"], {{}})
+warmup.ensure(warmup.units_for(scn, loop=True))
+before = overloads()
+simulate(scn, grid)
+print(json.dumps({{k: v for k, v in overloads().items() if v != before.get(k, [])}}))
+"""
+
+
+@pytest.mark.parametrize("overrides", [['planner="ea-dfa+"', 'robot.model="jackal"'],
+                                       ['planner="dwa"', 'global_planner.optimizers=["line-of-sight"]']],
+                         ids=["ea-dfa+-polygon", "dwa-line-of-sight"])
+def test_a_run_calls_no_kernel_its_warm_up_did_not_load(overrides):
+    """What ``units_for`` loads before the clock is every kernel signature the run then calls,
+    whatever the planner, robot shape or optimiser chain (a fresh process: nothing else loaded)."""
+    r = subprocess.run([sys.executable, "-c", RUN.format(overrides=overrides)], capture_output=True, text=True,
+                       cwd=ROOT, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout.splitlines()[-1]) == {}
+
+
+def test_warm_up_time_is_not_counted_in_compute_s_or_step_ms(monkeypatch):
+    """A slow warm-up (as a compile is) happens before the run's clock starts."""
+    from eadfa_cli.sim import simulate
+    from eadfa_cli.world import load_world
+
+    scn, _, grid = load_world("paper-20x20-s1", ["sim.max_time=2"], {})
+    unit = warmup.UNITS["control-step"]
+
+    def slow():
+        time.sleep(1.0)
+        unit.warm()
+
+    monkeypatch.setitem(warmup.UNITS, "control-step", replace(unit, warm=slow))
+    monkeypatch.setattr(warmup, "_done", set())
+    t0 = time.perf_counter()
+    run = simulate(scn, grid)
+    assert time.perf_counter() - t0 >= 1.0  # the slow warm-up did run
+    # counted, the second would be in compute_s, and in step_ms 1000 ms / 20 steps = 50 ms
+    assert run.metrics.steps == 20 and run.metrics.compute_s < 0.8 and run.metrics.step_ms < 20.0
+
+
+def test_eadfa_warm_reports_every_group(tmp_path):
+    """``eadfa warm`` on a warm cache: every group loads; on stderr one line each, then the total."""
+    r = subprocess.run([*eadfa_cmd(), "warm"], capture_output=True, text=True, cwd=ROOT, timeout=600)
+    assert r.returncode == 0 and r.stdout == ""
+    lines = r.stderr.splitlines()
+    groups = [line.split(":")[1].strip() for line in lines[:-1] if "compiled" in line]
+    assert [g for g in groups if g in warmup.UNITS] == [g for g in warmup.UNITS if g in groups]
+    assert set(groups) == set(warmup.UNITS)
+    assert lines[-1].startswith(f"eadfa: {len(warmup.UNITS)} kernel groups ready in ")
+    q = subprocess.run([*eadfa_cmd(), "warm", "-q"], capture_output=True, text=True, cwd=ROOT, timeout=600)
+    assert q.returncode == 0 and q.stderr == ""
+
+
+@pytest.mark.slow
+def test_first_plan_says_it_compiles_and_gives_the_warm_plan(tmp_path):
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    args = [*eadfa_cmd(), "plan", "paper-20x20-s1", "--json"]
+    cold = subprocess.run(args, capture_output=True, text=True, cwd=ROOT, env=env, timeout=900)
+    warm = subprocess.run(args, capture_output=True, text=True, cwd=ROOT, env=env, timeout=900)
+    assert cold.stderr.startswith("eadfa: compiling kernels, once, ~") and warm.stderr == ""
+    a, b = json.loads(cold.stdout), json.loads(warm.stdout)
+    assert a["path"] == b["path"] and [s["length"] for s in a["stages"]] == [s["length"] for s in b["stages"]]
