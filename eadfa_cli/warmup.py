@@ -28,7 +28,12 @@ from dataclasses import dataclass
 class Unit:
     name: str
     kernels: tuple[str, ...]  # "module.function" in eadfa_cli/kernels/
-    cost_s: float  # cold compile time in one process on the reference machine (benchmarks/cli_latency.py)
+    #: units of one group share helpers (numba compiles a helper once per process): they compile
+    #: in one worker, in UNITS order, or each worker would compile the helpers again
+    group: str
+    #: its cold compile time on the reference machine, after the units before it in UNITS
+    #: (``eadfa warm --jobs 1``; benchmarks/cli_latency.py prints it)
+    cost_s: float
     warm: Callable[[], None]  # calls each kernel once, with tiny arguments of the types the core passes
 
 
@@ -61,12 +66,11 @@ def _field() -> None:
 
 
 def _clearance() -> None:
-    from .kernels.geometry import path_min_clearance, point_clearance, segment_clearance
+    from .kernels.geometry import path_min_clearance, point_clearance
 
     np, occ, _ = _map()
     point_clearance(occ, 1.0, 0.0, 0.0, 0.5, 0.5, 1.0)
     path_min_clearance(occ, 1.0, 0.0, 0.0, np.array([[0.5, 0.5], [1.5, 1.5]]), 1.0)
-    segment_clearance(occ, 1.0, 0.0, 0.0, 0.5, 0.5, 1.5, 1.5, 1e-6, 1e-6)
 
 
 def _path_shape() -> None:
@@ -103,7 +107,8 @@ def _line_of_sight() -> None:
 
 def _control_step() -> None:
     """Two control steps of ea-dfa+ (predictive: both footprints) on a 3x3 map with a moving
-    square: every kernel of the loop but the planner's, called as the loop calls them."""
+    square, the squares' track and a line of sight: every kernel of the loop but the planner's,
+    called as the loop calls them."""
     import numpy as np
 
     from .loading import load_scenario
@@ -122,21 +127,25 @@ def _control_step() -> None:
         stepper.step((2.5, 2.5), 1, (2.5, 2.5))
     obstacles.track(np.arange(3) * scn.local_planner.dt)
     obstacles.position(0, 0.0)
+    from .kernels.geometry import segment_clearance  # the local goal's line of sight (sim/goals.py)
+
+    segment_clearance(grid.occ, 1.0, 0.0, 0.0, 0.5, 0.5, 2.5, 2.5, 1e-6, 1e-6)
 
 
 UNITS: dict[str, Unit] = {u.name: u for u in (
-    Unit("astar", ("astar._astar_packed",), 3.0, _astar),
-    Unit("clearance-field", ("field.square_distance_sq",), 0.9, _field),
-    Unit("clearance", ("geometry.point_clearance", "geometry.path_min_clearance", "geometry.segment_clearance"),
-         1.6, _clearance),
-    Unit("path-shape", ("stages.path_shape",), 0.4, _path_shape),
-    Unit("redundant-deletion", ("stages.redundant_deletion",), 3.4, _redundant_deletion),
-    Unit("relax", ("stages.relax",), 3.4, _relax),
-    Unit("line-of-sight", ("geometry.segment_clear", "geometry.first_clear_candidate"), 0.8, _line_of_sight),
+    Unit("astar", ("astar._astar_packed",), "astar", 3.0, _astar),
+    Unit("clearance-field", ("field.square_distance_sq",), "field", 0.9, _field),
+    Unit("path-shape", ("stages.path_shape",), "stages", 0.6, _path_shape),
+    Unit("redundant-deletion", ("stages.redundant_deletion",), "stages", 4.0, _redundant_deletion),
+    Unit("relax", ("stages.relax",), "stages", 2.5, _relax),
+    Unit("clearance", ("geometry.point_clearance", "geometry.path_min_clearance"), "geometry", 1.6, _clearance),
+    Unit("line-of-sight", ("geometry.segment_clear", "geometry.first_clear_candidate"), "geometry", 0.6,
+         _line_of_sight),
     Unit("control-step", ("rollout.dwa_rollouts", "rollout.combine_footprints", "scoring.assess", "scoring.choose",
-                          "world.advance", "world.obstacle_states", "world.obstacle_track", "world.obstacle_position"),
-         14.0, _control_step),
-    Unit("astar-large", ("astar._astar_general",), 3.5, _astar_large),
+                          "world.advance", "world.obstacle_states", "world.obstacle_track", "world.obstacle_position",
+                          "geometry.segment_clearance"),
+         "geometry", 14.0, _control_step),
+    Unit("astar-large", ("astar._astar_general",), "astar-large", 3.5, _astar_large),
 )}
 #: what planning needs before its optimiser chain (A*, the clearance field, the stage statistics)
 PLAN = ("astar", "clearance-field", "clearance", "path-shape")
@@ -228,12 +237,22 @@ def _can_fork() -> bool:
     return sys.platform.startswith("linux") and "fork" in mp.get_all_start_methods()
 
 
+def _batches(units: list[str]) -> list[tuple[str, ...]]:
+    """``units`` by group (UNITS order within each): one worker's task each, costliest first."""
+    groups: dict[str, list[str]] = {}
+    for name in UNITS:
+        if name in units:
+            groups.setdefault(UNITS[name].group, []).append(name)
+    return sorted((tuple(g) for g in groups.values()), key=lambda g: -sum(UNITS[u].cost_s for u in g))
+
+
 def _schedule(units: list[str], jobs: int) -> list[float]:
-    """Each worker's reference compile seconds when the costliest unit goes first to the least
+    """Each worker's reference compile seconds when the costliest batch goes first to the least
     loaded worker (what the pool's queue does)."""
-    loads = [0.0] * max(1, min(jobs, len(units)))
-    for u in sorted(units, key=lambda n: -UNITS[n].cost_s):
-        loads[loads.index(min(loads))] += UNITS[u].cost_s
+    batches = _batches(units)
+    loads = [0.0] * max(1, min(jobs, len(batches)))
+    for batch in batches:
+        loads[loads.index(min(loads))] += sum(UNITS[u].cost_s for u in batch)
     return loads
 
 
@@ -241,23 +260,28 @@ def estimate_s(units: list[str], jobs: int = 1) -> int:
     """Seconds (rounded up) that compiling ``units`` takes on the reference machine."""
     if not units:
         return 0
-    if jobs <= 1 or len(units) == 1 or not _can_fork():
+    if jobs <= 1 or not _can_fork():
         jobs = 1
     return math.ceil(NUMBA_START_S + max(_schedule(units, jobs)))
 
 
-def _compile_in_worker(name: str) -> tuple[str, float, str | None]:
-    t0 = time.perf_counter()
-    try:
-        UNITS[name].warm()
-    except Exception as exc:  # this process compiles it again, and reports the error if it recurs
-        return name, time.perf_counter() - t0, f"{type(exc).__name__}: {exc}"
-    return name, time.perf_counter() - t0, None
+def _compile_in_worker(batch: tuple[str, ...]) -> list[tuple[str, float, str | None]]:
+    out: list[tuple[str, float, str | None]] = []
+    for name in batch:
+        t0 = time.perf_counter()
+        try:
+            UNITS[name].warm()
+        except Exception as exc:  # this process compiles it again, and reports the error if it recurs
+            out.append((name, time.perf_counter() - t0, f"{type(exc).__name__}: {exc}"))
+        else:
+            out.append((name, time.perf_counter() - t0, None))
+    return out
 
 
 def _compile_in_workers(units: list[str], jobs: int) -> dict[str, float]:
-    """Compile ``units`` in forked workers; returns each one's seconds (a unit that failed in its
-    worker is left out: the caller compiles it again, and sees the error if it recurs)."""
+    """Compile ``units`` in forked workers, a group per task; returns each unit's seconds (one
+    that failed in its worker is left out: the caller compiles it again, and sees the error if
+    it recurs)."""
     import multiprocessing as mp
 
     from numba.core.registry import cpu_target
@@ -267,11 +291,10 @@ def _compile_in_workers(units: list[str], jobs: int) -> dict[str, float]:
     cpu_target.typing_context.refresh()
     cpu_target.target_context.refresh()
     done: dict[str, float] = {}
-    order = sorted(units, key=lambda n: -UNITS[n].cost_s)
-    with mp.get_context("fork").Pool(min(jobs, len(units))) as pool:
-        for name, seconds, error in pool.imap_unordered(_compile_in_worker, order):
-            if error is None:
-                done[name] = seconds
+    batches = _batches(units)
+    with mp.get_context("fork").Pool(min(jobs, len(batches))) as pool:
+        for results in pool.imap_unordered(_compile_in_worker, batches):
+            done.update((name, seconds) for name, seconds, error in results if error is None)
     return done
 
 
@@ -291,7 +314,7 @@ def ensure(units: Iterable[str], jobs: int = 1) -> dict[str, tuple[str, float]]:
         raise KeyError(f"unknown warm-up unit(s) {', '.join(unknown)} (known: {', '.join(UNITS)})")
     compiling = set(cold(todo))
     by_worker = {}
-    if jobs > 1 and len(compiling) > 1 and _can_fork():
+    if jobs > 1 and len(_batches(sorted(compiling))) > 1 and _can_fork():
         by_worker = _compile_in_workers(sorted(compiling), jobs)
     report = {}
     for name in todo:

@@ -51,16 +51,20 @@ def test_cold_says_what_would_compile_and_the_note_appears_only_then(tmp_path):
     assert err and not any("compiling" in line for line in err) and all(" loaded in " in line for line in err)
 
 
-def test_estimate_is_the_longest_worker_when_the_costliest_unit_goes_first(monkeypatch):
+def test_estimate_is_the_longest_worker_when_the_costliest_group_goes_first(monkeypatch):
     monkeypatch.setattr(warmup, "_can_fork", lambda: True)
     monkeypatch.setattr(warmup, "NUMBA_START_S", 0.5)
-    costs = {"astar": 3.0, "relax": 4.0, "redundant-deletion": 2.5, "path-shape": 1.0}
+    costs = {"astar": 3.0, "relax": 4.0, "redundant-deletion": 2.5, "clearance-field": 1.0, "clearance": 2.0}
     for name, c in costs.items():
         monkeypatch.setitem(warmup.UNITS, name, replace(warmup.UNITS[name], cost_s=c))
     units = list(costs)
-    # one worker: 0.5 + 3 + 4 + 2.5 + 1 = 11; two: relax 4 | astar 3, then 2.5 -> the 3, 1 -> the 4:
-    # workers 5 and 5.5 -> 0.5 + 5.5 = 6; four: the longest unit, 0.5 + 4
-    assert [warmup.estimate_s(units, j) for j in (1, 2, 4)] == [11, 6, 5]
+    # groups: stages (redundant-deletion + relax: 6.5, one worker: they share helpers), astar 3,
+    # geometry 2, field 1. One worker: 0.5 + 12.5 = 13; two: stages | astar, geometry, field (6)
+    # -> 0.5 + 6.5 = 7; four: the stages alone, 0.5 + 6.5 = 7
+    assert warmup._batches(units) == [("redundant-deletion", "relax"), ("astar",), ("clearance",),
+                                      ("clearance-field",)]
+    assert [warmup.estimate_s(units, j) for j in (1, 2, 4)] == [13, 7, 7]
+    assert warmup.estimate_s(["astar", "clearance"], 2) == 4  # 0.5 + max(3, 2)
     assert warmup.estimate_s([], 2) == 0
 
 
