@@ -4,10 +4,11 @@ ahead of the work that is timed.
 A kernel compiles on its first call in a process unless numba's cache (``NUMBA_CACHE_DIR``, else
 ``__pycache__`` beside the kernels) holds its machine code for this source and this machine; then
 it loads in milliseconds. Kernels are grouped in *units*: the kernels one warm-up call reaches,
-compiled together (``stages.relax`` with its helpers, or the whole control step). ``ensure``
-loads or compiles units once per process before anything is timed, so a run's ``compute_s`` and
-its stages' times never include compilation; with ``jobs > 1`` the cold units compile at once in
-forked worker processes (Linux), and this process then loads them from the cache.
+compiled together (``stages.relax`` with its helpers, or the whole control step); a command
+loads only the units it uses. ``ensure`` loads or compiles units once per process before
+anything is timed, so a run's ``compute_s`` and its stages' times never include compilation;
+with ``jobs > 1`` the cold units compile at once in forked worker processes (Linux), a *group*
+of units that share helpers in one worker, and this process then loads them from the cache.
 
 ``cold`` answers from numba's own cache index (its source stamp, this machine's code generator
 and the function's bytecode hash), so it is right before anything compiles: a command prints its
