@@ -58,6 +58,10 @@ def render(
     grid = run_grid(scn, rec["map_file"], int(rec["seed"]))
     info(f"run {record}: {scn.name}, planner {rec.get('planner')}, seed {rec['seed']}, "
          f"{len(rec['steps']['t'])} steps; map {rec['map_file']}")
+    if gif or step is not None:  # the GIF's candidate rollouts and --step's table run the control step
+        from ..warmup import LOOP
+
+        prepare_kernels(("clearance-field", *LOOP))
     if plot:
         from ..render.run import plot_run
 
@@ -71,9 +75,7 @@ def render(
     if step is None:
         return 0
     from ..render.run import explain_step
-    from ..warmup import LOOP
 
-    prepare_kernels(("clearance-field", *LOOP))
     dec, ex, _ = explain_step(rec, scn, grid, step)
     rows = []
     for i in range(len(ex.v)):
