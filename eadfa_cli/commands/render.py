@@ -49,9 +49,9 @@ def render(
 
         plot_run(rec, grid, plot)
     if gif:
-        from ..render.run import write_gif
+        from ..render.animation import write_animation
 
-        write_gif(rec, scn, grid, gif, stride=stride, fps=fps, progress=not as_json)
+        write_animation(rec, scn, grid, gif, stride=stride, fps=fps, progress=not as_json)
     if step is None:
         return 0
     from ..render.run import explain_step

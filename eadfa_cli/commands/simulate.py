@@ -109,9 +109,9 @@ def simulate(
 
         plot_run(drawn, grid, plot)
     if gif:
-        from ..render.run import write_gif
+        from ..render.animation import write_animation
 
-        write_gif(drawn, scn, grid, gif, stride=stride, fps=fps, progress=not as_json)
+        write_animation(drawn, scn, grid, gif, stride=stride, fps=fps, progress=not as_json)
     if as_json:
         print(json.dumps(summary))
     else:
