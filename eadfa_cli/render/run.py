@@ -152,5 +152,11 @@ def plot_run(record: dict, grid, path, option: str = "--plot") -> Written:
     ax2.set_xlabel("t (s)")
     ax2.set_ylabel("v (m/s)")
     ax2.grid(True, alpha=0.3)
+    marks = [Line2D([], [], color=STYLE["robot"], lw=1.4, label="robot's speed")]
+    if replans:
+        marks.append(Line2D([], [], color=STYLE["replan"], ls=":", label="replan"))
+    marks += [Line2D([], [], **contact_marker(kind), label=CONTACT_LABEL[kind]) for kind in ("static", "dynamic")
+              if counts[kind]]
+    ax2.legend(handles=marks, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, framealpha=0.9)
     fit_ticks(fig, ax, grid)
     return save_figure(fig, path, option, dpi=100)
