@@ -49,7 +49,7 @@ def plan(
                                                        "e.g. once,twice,thrice or los; 'none' = A* only.")] = None,
     set_: Annotated[list[str] | None, typer.Option("--set", help="Override any config key: dotted.key=value (repeatable).")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout, nothing else.")] = False,
-    plot: Annotated[str | None, typer.Option(help="Draw the map with every stage's path to this PNG.")] = None,
+    plot: Annotated[str | None, typer.Option(help="Draw the map with every stage's path to this picture (.png, .svg, .pdf, .jpg).")] = None,
     scen: Annotated[str | None, typer.Option(help="Moving AI .scen: plan every problem, compare with its optimal lengths.")] = None,
     limit: Annotated[int | None, typer.Option(min=1, help="With --scen: only the first N problems.")] = None,
     list_: Annotated[bool, typer.Option("--list", help="List the bundled scenarios and exit.")] = False,
@@ -98,7 +98,10 @@ def _run_plan(scenario, map_file, start, goal, optimizers, overrides, as_json, p
     if goal:
         extra["goal"] = goal
     if plot is not None:
+        from ..render.formats import plot_format
+
         check_output_path(plot, "--plot")
+        plot_format(plot, "--plot")
     scn, _raw, grid = load_world(scenario, overrides, extra)
     from ..errors import ConfigError
     from ..global_planner import plan as run_planner

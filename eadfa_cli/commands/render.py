@@ -19,8 +19,9 @@ REASON_SHORT = {"contact along the rollout": "contact", "cannot brake before the
 
 def render(
     record: Annotated[str, typer.Argument(help="A run record written by `eadfa simulate --out`.")],
-    gif: Annotated[str | None, typer.Option(help="Write an animated GIF.")] = None,
-    plot: Annotated[str | None, typer.Option(help="Write a PNG: trajectory + linear-velocity curve.")] = None,
+    gif: Annotated[str | None, typer.Option(help="Write an animation of the run: .gif, or .mp4 (needs imageio-ffmpeg).")] = None,
+    plot: Annotated[str | None, typer.Option(help="Write a picture (.png, .svg, .pdf, .jpg): trajectory over the map + "
+                                                          "linear-velocity curve.")] = None,
     step: Annotated[int | None, typer.Option(min=0, help="Explain this control step's choice.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="With --step: one JSON object on stdout.")] = False,
     stride: Annotated[int, typer.Option(min=1, help="GIF: every N-th step.")] = 5,
@@ -39,6 +40,12 @@ def render(
     for opt, val in (("--gif", gif), ("--plot", plot)):
         if val is not None:
             check_output_path(val, opt)
+    from ..render.formats import animation_format, plot_format
+
+    if plot is not None:
+        plot_format(plot, "--plot")
+    if gif is not None:
+        animation_format(gif, "--gif")
     if gif is None and plot is None and step is None:
         raise ConfigError("nothing to do: give --gif, --plot or --step")
     rec = load_run(record)

@@ -41,8 +41,9 @@ def simulate(
     stop_on_collision: Annotated[bool, typer.Option("--stop-on-collision", help="End the run at the first contact.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object of metrics on stdout, nothing else.")] = False,
     out: Annotated[str | None, typer.Option(help="Save the full run record (JSON) for `eadfa render`.")] = None,
-    gif: Annotated[str | None, typer.Option(help="Write an animated GIF of the run.")] = None,
-    plot: Annotated[str | None, typer.Option(help="Write a PNG: trajectory over the map + linear-velocity curve.")] = None,
+    gif: Annotated[str | None, typer.Option(help="Write an animation of the run: .gif, or .mp4 (needs imageio-ffmpeg).")] = None,
+    plot: Annotated[str | None, typer.Option(help="Write a picture (.png, .svg, .pdf, .jpg): trajectory over the map + "
+                                                          "linear-velocity curve.")] = None,
     stride: Annotated[int, typer.Option(min=1, help="GIF: draw every N-th control step.")] = 5,
     fps: Annotated[float, typer.Option(min=0.5, max=60, help="GIF frames per second.")] = 10.0,
     metrics: Annotated[str | None, typer.Option("--metrics", help="The table shows these metrics: a,b,c or 'all' "
@@ -60,6 +61,12 @@ def simulate(
     for opt, val in (("--out", out), ("--gif", gif), ("--plot", plot)):
         if val is not None:
             check_output_path(val, opt)
+    from ..render.formats import animation_format, plot_format
+
+    if plot is not None:
+        plot_format(plot, "--plot")
+    if gif is not None:
+        animation_format(gif, "--gif")
     if metrics is not None:
         from ..metrics.catalogue import parse_selection
 

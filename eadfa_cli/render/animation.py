@@ -25,6 +25,7 @@ DPI = 100.0
 MAX_LINES = 400  # candidate rollouts drawn per frame at most (evenly over the window)
 TEXT_LINES = 7  # lines of the text box
 VIEW_PX = 240  # the close-up's side
+MIN_VIEW_M = 0.1  # the close-up is at least about this wide (m)
 
 
 def frame_steps(n: int, stride: int) -> list[int]:
@@ -264,13 +265,12 @@ class _Frames:
         _dec, ex, traj = self.replay.explain(k)
         allowed = np.asarray(ex.admissible, dtype=bool)
         drawn = [self._place(arts, k, x, y, th, traj, allowed, ex.chosen, t) for arts in (self.main, self.view)]
-        # the close-up holds the robot and every rollout, at a scale that changes in steps
-        r = self.fp.circumscribed
-        lo, hi = np.array([x - r, y - r]), np.array([x + r, y + r])
-        if len(traj):
-            lo, hi = np.minimum(lo, traj[:, :, :2].min(axis=(0, 1))), np.maximum(hi, traj[:, :, :2].max(axis=(0, 1)))
+        # the close-up is sized to the rollouts, however short (at a standstill the robot's
+        # outline may lie beyond it), at a scale that changes in steps
+        pts = traj[:, :, :2].reshape(-1, 2) if len(traj) else np.array([[x, y]])
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
         cx, cy = (lo + hi) / 2
-        half = _zoom(0.55 * max(float(np.max(hi - lo)), 3.0 * r))
+        half = _zoom(0.55 * max(float(np.max(hi - lo)), MIN_VIEW_M))
         self.vax.set_xlim(cx - half, cx + half)
         self.vax.set_ylim(cy - half, cy + half)
         self.view_box.set_bounds(cx - half, cy - half, 2 * half, 2 * half)

@@ -171,7 +171,11 @@ class Mp4Stream:
         return self
 
     def __exit__(self, exc_type, exc, tb):
-        self.writer.close()
+        try:
+            self.writer.close()
+        except Exception:  # ffmpeg gone too (Ctrl-C reaches it as well): the first error stands
+            if exc_type is None:
+                raise
 
     def add(self, rgb: np.ndarray) -> None:
         self.writer.append_data(np.ascontiguousarray(rgb[..., :3]))

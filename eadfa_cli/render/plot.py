@@ -146,6 +146,11 @@ def map_figure(grid, costmap=None, panel_in: float = 0.0, dpi: float = 100.0):
 
 
 def plot_plan(grid, result, path, title: str = "") -> Written:
+    """Write :func:`plan_figure` to ``path`` in the format its extension names."""
+    return save_figure(plan_figure(grid, result, title), path, "--plot", dpi=110)
+
+
+def plan_figure(grid, result, title: str = ""):
     """The map in the robot's configuration space (its lethal margin and cost band shaded) with
     every stage's path, Start and Target."""
     fig, ax, _ = map_figure(grid, result.costmap, dpi=110)
@@ -161,4 +166,4 @@ def plot_plan(grid, result, path, title: str = "") -> Written:
               bbox_to_anchor=(1.01, 1.0), fontsize=8, framealpha=0.9)
     ax.set_title(title)
     fit_ticks(fig, ax, grid)
-    return save_figure(fig, path, "--plot", dpi=110)
+    return fig

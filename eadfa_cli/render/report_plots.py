@@ -20,6 +20,11 @@ def _legend(ax) -> None:
 
 
 def line_plot(path: Path, title: str, xlabel: str, ylabel: str, series: dict[str, list[tuple[float, Bar]]]) -> Written:
+    """Write :func:`line_figure` to ``path`` in the format its extension names."""
+    return save_figure(line_figure(title, xlabel, ylabel, series), path, OPTION, dpi=100)
+
+
+def line_figure(title: str, xlabel: str, ylabel: str, series: dict[str, list[tuple[float, Bar]]]):
     """One line with error bars per series label ("" for a single unnamed series), over x."""
     fig = new_figure(7.0, 4.2)
     ax = fig.add_subplot()
@@ -37,7 +42,7 @@ def line_plot(path: Path, title: str, xlabel: str, ylabel: str, series: dict[str
     ax.grid(alpha=0.3)
     if (len(series) > 1 or any(series)) and ax.get_legend_handles_labels()[0]:
         _legend(ax)
-    return save_figure(fig, path, OPTION, dpi=100)
+    return fig
 
 
 def _nice_floor(x: float, span: float) -> float:
@@ -63,6 +68,11 @@ def bar_floor(bars: list[Bar]) -> float:
 
 def bar_plot(path: Path, title: str, categories: list[str], ylabel: str,
              series: dict[str, list[Bar | None]]) -> Written:
+    """Write :func:`bar_figure` to ``path`` in the format its extension names."""
+    return save_figure(bar_figure(title, categories, ylabel, series), path, OPTION, dpi=100)
+
+
+def bar_figure(title: str, categories: list[str], ylabel: str, series: dict[str, list[Bar | None]]):
     """Grouped bars with error bars: per series label one bar per category (None: no bar). The
     value axis starts above 0 when bars from 0 would hide their differences (``bar_floor``),
     and the chart says so."""
@@ -92,4 +102,4 @@ def bar_plot(path: Path, title: str, categories: list[str], ylabel: str,
         ax.set_ylim(floor, top + 0.08 * (top - floor))
     if series and ax.get_legend_handles_labels()[0]:
         _legend(ax)
-    return save_figure(fig, path, OPTION, dpi=100)
+    return fig

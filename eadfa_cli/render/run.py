@@ -93,6 +93,11 @@ CONTACT_LABEL = {"static": "contact with a wall", "dynamic": "contact with a mov
 
 
 def plot_run(record: dict, grid, path, option: str = "--plot") -> Written:
+    """Write :func:`run_figure` to ``path`` in the format its extension names."""
+    return save_figure(run_figure(record, grid), path, option, dpi=100)
+
+
+def run_figure(record: dict, grid):
     """Trajectory over the map and the linear-velocity curve (the paper's Figures 8, 23, 25):
     the global path and every replan, the robot's track, the moving squares' tracks and where
     they ended, each contact, Start and Target; below, v(t) with the contacts and replans."""
@@ -159,4 +164,4 @@ def plot_run(record: dict, grid, path, option: str = "--plot") -> Written:
               if counts[kind]]
     ax2.legend(handles=marks, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, framealpha=0.9)
     fit_ticks(fig, ax, grid)
-    return save_figure(fig, path, option, dpi=100)
+    return fig
