@@ -1,4 +1,4 @@
-"""python -m benchmarks [--quick] [--only astar,stages,cli,dwa,runs,sweep] [--out benchmarks/results]"""
+"""python -m benchmarks [--quick] [--only astar,stages,cli,dwa,runs,sweep,gif] [--out benchmarks/results]"""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from pathlib import Path
 from .common import machine_info, write_results
 
 BENCHMARKS = {"astar": "astar", "stages": "stages", "cli": "cli_latency", "dwa": "dwa", "runs": "runs",
-              "sweep": "sweep"}
+              "sweep": "sweep", "gif": "gif"}
 
 
 def main(argv=None) -> int:

@@ -77,7 +77,7 @@ def tick_step(span_m: float, length_px: float, res: float, label_px: float) -> f
 def map_axes(ax, grid, costmap=None) -> None:
     """Draw the map into ``ax`` (world frame, y up), with a line at every cell border for maps of
     at most 60 cells a side; :func:`fit_ticks` labels the axes once the layout is known."""
-    from matplotlib.ticker import FixedLocator
+    from matplotlib.collections import LineCollection
 
     rows, cols = grid.shape
     x0, y0 = grid.origin
@@ -86,11 +86,10 @@ def map_axes(ax, grid, costmap=None) -> None:
     ax.imshow(map_image(grid, costmap), origin="lower", interpolation="nearest", extent=(x0, x0 + w, y0, y0 + h))
     ax.set_xlim(x0, x0 + w)
     ax.set_ylim(y0, y0 + h)
-    if max(rows, cols) <= 60:
-        ax.xaxis.set_minor_locator(FixedLocator(x0 + grid.res * np.arange(cols + 1)))
-        ax.yaxis.set_minor_locator(FixedLocator(y0 + grid.res * np.arange(rows + 1)))
-        ax.tick_params(which="minor", length=0)
-        ax.grid(True, which="minor", color="#dddddd", linewidth=0.4)
+    if max(rows, cols) <= 60:  # cell borders: one collection, not a tick per cell
+        xs, ys = x0 + grid.res * np.arange(cols + 1), y0 + grid.res * np.arange(rows + 1)
+        lines = [((x, y0), (x, y0 + h)) for x in xs] + [((x0, y), (x0 + w, y)) for y in ys]
+        ax.add_collection(LineCollection(lines, colors="#dddddd", linewidths=0.4, zorder=1.5))
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
 
@@ -104,10 +103,10 @@ def label_px(lo: float, hi: float, step: float, font_px: float) -> float:
 
 def fit_ticks(fig, ax, grid) -> None:
     """Major ticks on both axes at a spacing whose labels fit the axes' size in pixels (the
-    figure is drawn once to know it)."""
+    figure's layout is run once, without rendering, to know it)."""
     from matplotlib.ticker import MultipleLocator
 
-    fig.canvas.draw()
+    fig.draw_without_rendering()
     box = ax.get_window_extent()
     font_px = ax.xaxis.get_ticklabels()[0].get_fontsize() * fig.dpi / 72.0 if ax.xaxis.get_ticklabels() else 14.0
     x0, y0 = grid.origin

@@ -1,0 +1,186 @@
+"""Benchmark 7: animation export (issue 16). Frames per second of ``render.animation`` for a
+paper-30x30-s2 run, against a reference measured in the same run: the export as it was before,
+kept here only as the reference (one figure redrawn whole every frame, ``fig.canvas.draw()``,
+every frame held in memory and written by imageio at the end). Also the whole command
+``eadfa simulate paper-30x30-s2 --gif out.gif`` against the same command without ``--gif``."""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .common import ROOT, Table, Timing
+
+SCENARIO = "paper-30x30-s2"
+
+
+def _run():
+    from eadfa_cli.results import run_record, with_arrays
+    from eadfa_cli.sim import simulate
+    from eadfa_cli.world import load_world
+
+    scn, _raw, grid = load_world(SCENARIO)
+    return with_arrays(run_record(simulate(scn, grid), scn, grid.source)), scn, grid
+
+
+def reference_gif(record: dict, scn, grid, path, stride: int) -> int:
+    """The export before issue 16, for timing only: the same figure redrawn whole for every frame
+    (map, path, trail, robot, squares, up to 120 candidate rollouts, a text box), all frames kept,
+    then one imageio write. Returns the number of frames."""
+    import imageio.v3 as iio
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle, Polygon, Rectangle
+
+    from eadfa_cli.local_planner import LocalPlanner
+    from eadfa_cli.render.animation import frame_steps
+    from eadfa_cli.render.plot import map_image
+    from eadfa_cli.render.run import recorded_obstacles, step_state
+
+    s = record["steps"]
+    rows, cols = grid.shape
+    fig, ax = plt.subplots(figsize=(10.5, max(3.0, min(12.0, 7.5 * rows / cols))))
+    x0, y0 = grid.origin
+    ax.imshow(map_image(grid), origin="lower", interpolation="nearest",
+              extent=(x0, x0 + cols * grid.res, y0, y0 + rows * grid.res))
+    if max(rows, cols) <= 60:
+        ax.set_xticks(np.arange(x0, x0 + cols * grid.res + 1e-9, grid.res * max(1, cols // 20)))
+        ax.set_yticks(np.arange(y0, y0 + rows * grid.res + 1e-9, grid.res * max(1, rows // 20)))
+        ax.grid(True, color="#dddddd", linewidth=0.4)
+    fig.set_size_inches(7.5, 7.5 * rows / cols + 0.6)
+    gp = record["global_paths"][0]
+    ax.plot(gp[:, 0], gp[:, 1], "--", color="#d62728", lw=1.2)
+    ax.plot(*scn.goal, "*", color="#d62728", ms=12)
+    trail, = ax.plot([], [], "-", color="#1f77b4", lw=1.8)
+    cand_lines = [ax.plot([], [], "-", color="#2ca02c", lw=0.5, alpha=0.5)[0] for _ in range(120)]
+    chosen_line, = ax.plot([], [], "-", color="#9467bd", lw=1.5)
+    lp = LocalPlanner(scn.local_planner, scn.robot, grid)
+    fp = lp.footprint
+    reach = fp.circumscribed
+    robot = (Circle((0, 0), reach, fc="#1f77b4", ec="k", alpha=0.6) if fp.is_disc else
+             Polygon(fp.vertices, closed=True, fc="#1f77b4", ec="k", alpha=0.6))
+    ax.add_patch(robot)
+    head, = ax.plot([], [], "-", color="k", lw=1.5)
+    sizes = record["obstacle_sizes"]
+    patches = [ax.add_patch(Rectangle((0, 0), sz, sz, color="#ff7f0e", alpha=0.9)) for sz in sizes]
+    ax.set_xlim(x0, x0 + grid.width_m)
+    ax.set_ylim(y0, y0 + grid.height_m)
+    text = ax.text(0.01, 0.99, "", transform=ax.transAxes, va="top", fontsize=9,
+                   bbox={"fc": "white", "alpha": 0.8, "lw": 0})
+    fig.tight_layout()
+    moving = recorded_obstacles(record, scn)
+    obs = record["obstacles"]
+    frames = []
+    try:
+        for k in frame_steps(len(s["t"]), stride):
+            x, y, th, v, _w = step_state(record, k)
+            trail.set_data(s["x"][: k + 1], s["y"][: k + 1])
+            if fp.is_disc:
+                robot.center = (x, y)
+            else:
+                c, sn = math.cos(th), math.sin(th)
+                robot.set_xy(np.column_stack([x + fp.vertices[:, 0] * c - fp.vertices[:, 1] * sn,
+                                              y + fp.vertices[:, 0] * sn + fp.vertices[:, 1] * c]))
+            head.set_data([x, x + reach * math.cos(th)], [y, y + reach * math.sin(th)])
+            for j, p in enumerate(patches):
+                p.set_xy((obs[k, j, 0] - sizes[j] / 2, obs[k, j, 1] - sizes[j] / 2))
+            traj = lp.rollouts(step_state(record, k), moving.states(float(s["t"][k])), want_traj=True)[1]
+            shown = traj[:: max(1, -(-len(traj) // len(cand_lines)))]
+            for i, line in enumerate(cand_lines):
+                line.set_data(*((shown[i, :, 0], shown[i, :, 1]) if i < len(shown) else ([], [])))
+            ci = int(s["chosen"][k])
+            chosen_line.set_data(*((traj[ci, :, 0], traj[ci, :, 1]) if 0 <= ci < len(traj) else ([], [])))
+            text.set_text(f"t = {s['t'][k]:.1f} s   v = {s['v'][k]:.2f} m/s   w = {math.degrees(s['w'][k]):.0f} °/s\n"
+                          f"beta = {s['beta'][k]:.3f}   rho = {s['rho'][k]:.2f}")
+            fig.canvas.draw()
+            frames.append(np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy())
+    finally:
+        plt.close(fig)
+    iio.imwrite(path, np.stack(frames), extension=".gif", duration=100.0, loop=0)
+    return len(frames)
+
+
+def _rates(fn, runs: int) -> tuple[Timing, int]:
+    """Frames per second of ``runs`` timed calls after one untimed (``fn`` returns its frames)."""
+    fn()
+    rates, frames = [], 0
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        frames = fn()
+        rates.append(frames / (time.perf_counter() - t0))
+    return Timing(rates), frames
+
+
+def _cli_seconds(args: list[str], runs: int, cwd: str) -> Timing:
+    exe = shutil.which("eadfa", path=str(Path(sys.executable).parent))
+    cmd = [exe] if exe else [sys.executable, "-c", "from eadfa_cli.cli import main; main()"]
+    times = []
+    for i in range(runs + 1):
+        t0 = time.perf_counter()
+        proc = subprocess.run([*cmd, *args], cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        dt = time.perf_counter() - t0
+        if proc.returncode not in (0, 3):
+            raise RuntimeError(f"eadfa {' '.join(args)} exited {proc.returncode}: {proc.stderr.decode()[-1000:]}")
+        if i:  # the first run warms the numba cache and the page cache
+            times.append(dt)
+    return Timing(times)
+
+
+def run(quick: bool, out: dict) -> list[Table]:
+    from eadfa_cli.render.animation import frame_steps, write_animation
+    from eadfa_cli.render.formats import ffmpeg_missing
+
+    runs, ref_runs, ref_stride = (3, 3, 40) if quick else (5, 5, 20)
+    out["load_average_start"] = os.getloadavg()
+    record, scn, grid = _run()
+    n = len(record["steps"]["t"])
+    cols = [("what", "export", "s"), ("stride", "stride", "d"), ("frames", "frames", "d"),
+            ("fps", "frames/s (median)", "f1"), ("range", "min–max", "range_f2s"), ("runs", "runs", "d"),
+            ("ratio", "/ reference", "x")]
+    table = Table(f"Animation export of a {SCENARIO} run ({n} control steps): frames per second "
+                  "(ratio = median / the reference's median, same run)", cols)
+    with tempfile.TemporaryDirectory(prefix="eadfa-bench-gif-") as tmp:
+        ref, ref_frames = _rates(lambda: reference_gif(record, scn, grid, Path(tmp) / "ref.gif", ref_stride), ref_runs)
+        rows = [("GIF: full redraw per frame (reference, the export before issue 16)", ref_stride, ref_frames, ref)]
+        for stride in (5, ref_stride):
+            t, frames = _rates(lambda s=stride: write_animation(record, scn, grid, Path(tmp) / "new.gif", stride=s,
+                                                                progress=False).frames, runs)
+            rows.append(("GIF: one figure, blitted frames, streamed (eadfa)", stride, frames, t))
+        if not ffmpeg_missing():
+            t, frames = _rates(lambda: write_animation(record, scn, grid, Path(tmp) / "new.mp4", stride=5,
+                                                       progress=False).frames, runs)
+            rows.append(("MP4 (imageio-ffmpeg): the same frames", 5, frames, t))
+        cli_runs = 2 if quick else 3
+        plain = _cli_seconds(["simulate", SCENARIO], cli_runs, tmp)
+        with_gif = _cli_seconds(["simulate", SCENARIO, "--gif", str(Path(tmp) / "cli.gif")], cli_runs, tmp)
+    for what, stride, frames, t in rows:
+        table.rows.append({"what": what, "stride": stride, "frames": frames, "fps": t.median, "range": (t.lo, t.hi),
+                           "runs": len(t.times), "ratio": t.median / ref.median, "timing": t.as_dict()})
+    frames = len(frame_steps(n, 5))
+    export_s = with_gif.median - plain.median
+    table.rows.append({"what": f"CLI: eadfa simulate {SCENARIO} --gif out.gif, minus the same without --gif",
+                       "stride": 5, "frames": frames, "fps": frames / export_s if export_s > 0 else None,
+                       "runs": len(with_gif.times), "ratio": frames / export_s / ref.median if export_s > 0 else None,
+                       "with_gif_s": with_gif.as_dict(), "without_gif_s": plain.as_dict()})
+    out["load_average_end"] = os.getloadavg()
+    table.notes += [
+        f"in-process rows: {runs} timed exports after one untimed (reference: {ref_runs}, at stride {ref_stride}, "
+        "every frame kept in memory as it did); frames/s = frames / wall time of one export, setup included "
+        "(figure, palette, local planner).",
+        f"CLI row: whole processes, {cli_runs} runs each after one warm-up; medians "
+        f"{with_gif.median:.2f} s with --gif, {plain.median:.2f} s without (frames/s: frames / their difference).",
+        f"load average (1, 5, 15 min) at start {tuple(round(v, 2) for v in out['load_average_start'])}, "
+        f"at end {tuple(round(v, 2) for v in out['load_average_end'])}: the machine is shared, so wall times vary.",
+        f"run from {ROOT}",
+    ]
+    return [table]
