@@ -2,10 +2,10 @@
 plugin). Frames arrive one at a time as RGB arrays of one size; nothing keeps more than the
 previous frame, so a long run at stride 1 needs no more memory than a short one.
 
-The GIF writer maps every frame onto one 256-colour palette, chosen once from sample frames
+The GIF writer maps every frame onto one palette of 255 colours, chosen once from sample frames
 (``palette_from``), through a 32 768-entry lookup table (5 bits a channel), and writes each
-frame as the rectangle that changed since the previous one (the rest stays on screen: GIF
-disposal 1). Pillow's encoder compresses each rectangle (``GifImagePlugin.getdata``); the file's
+frame as the rectangle that changed since the previous one, its unchanged pixels transparent
+(index 255), over the previous frame (GIF disposal 1): a small, fast frame when little moves. Pillow's encoder compresses each rectangle (``GifImagePlugin.getdata``); the file's
 header, loop block and trailer are written here (GIF89a)."""
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 _BITS = 5  # per channel in the lookup table
+TRANSPARENT = 255  # the palette index of "as in the previous frame"
 _SHIFT = 8 - _BITS
 
 
@@ -49,13 +50,14 @@ def _cells() -> np.ndarray:
 
 
 class Palette:
-    """Up to 256 RGB colours and, for each 5-bit-per-channel colour cell, the nearest of them;
-    the colours listed first map to themselves whatever shares their cell."""
+    """Up to 255 RGB colours and, for each 5-bit-per-channel colour cell, the nearest of them;
+    the colours listed first map to themselves whatever shares their cell. Index 255 is never a
+    colour (``TRANSPARENT``)."""
 
     def __init__(self, colours: np.ndarray):
         from PIL import Image
 
-        colours = np.asarray(colours, dtype=np.uint8).reshape(-1, 3)[:256]
+        colours = np.asarray(colours, dtype=np.uint8).reshape(-1, 3)[:TRANSPARENT]
         n = len(colours)
         self.colours = np.zeros((256, 3), np.uint8)
         self.colours[:n] = colours
@@ -84,8 +86,8 @@ def palette_from(samples: list[np.ndarray]) -> Palette:
     order = order[counts[order] > len(flat) // 5000]
     v = values[order]
     exact = np.stack([(v >> 16) & 255, (v >> 8) & 255, v & 255], axis=1).astype(np.uint8)
-    img = Image.fromarray(stack).quantize(colors=256 - len(exact), method=Image.Quantize.MEDIANCUT)
-    cut = np.asarray(img.getpalette()[: 3 * (256 - len(exact))], np.uint8).reshape(-1, 3)
+    img = Image.fromarray(stack).quantize(colors=TRANSPARENT - len(exact), method=Image.Quantize.MEDIANCUT)
+    cut = np.asarray(img.getpalette()[: 3 * (TRANSPARENT - len(exact))], np.uint8).reshape(-1, 3)
     return Palette(np.concatenate([exact, cut]))
 
 
@@ -136,8 +138,10 @@ class GifStream:
         if rgba.shape != (self.height, self.width, 4):
             raise ValueError(f"frame of shape {rgba.shape} in a {self.width}x{self.height} RGBA GIF")
         idx = self.indices(rgba)
+        extra = {}
         if self.prev is None:
             y0, y1, x0, x1 = 0, self.height, 0, self.width
+            out = idx
         else:
             changed = idx != self.prev
             rows = np.flatnonzero(changed.any(axis=1))
@@ -146,10 +150,13 @@ class GifStream:
             else:
                 cols = np.flatnonzero(changed[rows[0]: rows[-1] + 1].any(axis=0))
                 y0, y1, x0, x1 = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
+            out = np.where(changed, idx, np.uint8(TRANSPARENT))
+            extra["transparency"] = TRANSPARENT
         self.prev = idx
-        crop = np.ascontiguousarray(idx[y0:y1, x0:x1])
+        crop = np.ascontiguousarray(out[y0:y1, x0:x1])
         im = Image.frombuffer("P", (crop.shape[1], crop.shape[0]), crop.tobytes(), "raw", "P", 0, 1)
-        for chunk in GifImagePlugin.getdata(im, offset=(int(x0), int(y0)), duration=self.duration_ms, disposal=1):
+        for chunk in GifImagePlugin.getdata(im, offset=(int(x0), int(y0)), duration=self.duration_ms, disposal=1,
+                                            **extra):
             self.fh.write(chunk)
         self.frames += 1
 
