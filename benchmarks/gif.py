@@ -140,42 +140,48 @@ def run(quick: bool, out: dict) -> list[Table]:
     from eadfa_cli.render.animation import frame_steps, write_animation
     from eadfa_cli.render.formats import ffmpeg_missing
 
-    runs, ref_runs, ref_stride = (3, 3, 40) if quick else (5, 5, 20)
+    # every row exports the same frames: the default stride (5), or in --quick every 20th step
+    stride, runs, ref_runs, cli_runs = (20, 3, 2, 2) if quick else (5, 5, 3, 3)
     out["load_average_start"] = os.getloadavg()
     record, scn, grid = _run()
     n = len(record["steps"]["t"])
-    cols = [("what", "export", "s"), ("stride", "stride", "d"), ("frames", "frames", "d"),
-            ("fps", "frames/s (median)", "f1"), ("range", "min–max", "range_f2s"), ("runs", "runs", "d"),
-            ("ratio", "/ reference", "x")]
-    table = Table(f"Animation export of a {SCENARIO} run ({n} control steps): frames per second "
-                  "(ratio = median / the reference's median, same run)", cols)
+    frames = len(frame_steps(n, stride))
+    cols = [("what", "export", "s"), ("frames", "frames", "d"), ("fps", "frames/s (median)", "f1"),
+            ("range", "min–max", "range_f2s"), ("runs", "runs", "d"), ("ratio", "/ reference", "x")]
+    table = Table(f"Animation export of a {SCENARIO} run ({n} control steps, every {stride}th: {frames} frames), "
+                  "frames per second (ratio = median / the reference's median, same run)", cols)
+    rows = []
     with tempfile.TemporaryDirectory(prefix="eadfa-bench-gif-") as tmp:
-        ref, ref_frames = _rates(lambda: reference_gif(record, scn, grid, Path(tmp) / "ref.gif", ref_stride), ref_runs)
-        rows = [("GIF: full redraw per frame (reference, the export before issue 16)", ref_stride, ref_frames, ref)]
-        for stride in (5, ref_stride):
-            t, frames = _rates(lambda s=stride: write_animation(record, scn, grid, Path(tmp) / "new.gif", stride=s,
-                                                                progress=False).frames, runs)
-            rows.append(("GIF: one figure, blitted frames, streamed (eadfa)", stride, frames, t))
+        gif = Path(tmp) / "new.gif"
+        t, _ = _rates(lambda: write_animation(record, scn, grid, gif, stride=stride, progress=False).frames, runs)
+        rows.append(("GIF: one figure, only what changed drawn, streamed (eadfa)", t, runs))
         if not ffmpeg_missing():
-            t, frames = _rates(lambda: write_animation(record, scn, grid, Path(tmp) / "new.mp4", stride=5,
-                                                       progress=False).frames, runs)
-            rows.append(("MP4 (imageio-ffmpeg): the same frames", 5, frames, t))
-        cli_runs = 2 if quick else 3
+            mp4 = Path(tmp) / "new.mp4"
+            t, _ = _rates(lambda: write_animation(record, scn, grid, mp4, stride=stride, progress=False).frames, runs)
+            rows.append(("MP4 (imageio-ffmpeg): the same frames", t, runs))
+        # the reference last, without a warm-up run of its own (everything it loads is loaded)
+        ref = Timing([])
+        for _ in range(ref_runs):
+            t0 = time.perf_counter()
+            ref.times.append(reference_gif(record, scn, grid, Path(tmp) / "ref.gif", stride) / (time.perf_counter() - t0))
+        rows.insert(0, ("GIF: the whole figure redrawn every frame (reference: the export before issue 16)", ref,
+                        ref_runs))
         plain = _cli_seconds(["simulate", SCENARIO], cli_runs, tmp)
-        with_gif = _cli_seconds(["simulate", SCENARIO, "--gif", str(Path(tmp) / "cli.gif")], cli_runs, tmp)
-    for what, stride, frames, t in rows:
-        table.rows.append({"what": what, "stride": stride, "frames": frames, "fps": t.median, "range": (t.lo, t.hi),
-                           "runs": len(t.times), "ratio": t.median / ref.median, "timing": t.as_dict()})
-    frames = len(frame_steps(n, 5))
+        with_gif = _cli_seconds(["simulate", SCENARIO, "--gif", str(Path(tmp) / "cli.gif"), "--stride", str(stride)],
+                                cli_runs, tmp)
+    for what, t, k in rows:
+        table.rows.append({"what": what, "frames": frames, "fps": t.median, "range": (t.lo, t.hi), "runs": k,
+                           "ratio": t.median / ref.median, "timing": t.as_dict()})
     export_s = with_gif.median - plain.median
-    table.rows.append({"what": f"CLI: eadfa simulate {SCENARIO} --gif out.gif, minus the same without --gif",
-                       "stride": 5, "frames": frames, "fps": frames / export_s if export_s > 0 else None,
-                       "runs": len(with_gif.times), "ratio": frames / export_s / ref.median if export_s > 0 else None,
+    fps = frames / export_s if export_s > 0 else None
+    table.rows.append({"what": f"CLI: eadfa simulate {SCENARIO} --gif out.gif --stride {stride}, minus the same "
+                               "without --gif", "frames": frames, "fps": fps, "runs": cli_runs,
+                       "ratio": fps / ref.median if fps else None,
                        "with_gif_s": with_gif.as_dict(), "without_gif_s": plain.as_dict()})
     out["load_average_end"] = os.getloadavg()
     table.notes += [
-        f"in-process rows: {runs} timed exports after one untimed (reference: {ref_runs}, at stride {ref_stride}, "
-        "every frame kept in memory as it did); frames/s = frames / wall time of one export, setup included "
+        f"in-process rows: {runs} timed exports after one untimed; the reference {ref_runs} (every frame kept in "
+        "memory and written at the end, as it did); frames/s = frames / wall time of one export, setup included "
         "(figure, palette, local planner).",
         f"CLI row: whole processes, {cli_runs} runs each after one warm-up; medians "
         f"{with_gif.median:.2f} s with --gif, {plain.median:.2f} s without (frames/s: frames / their difference).",

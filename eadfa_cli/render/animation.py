@@ -115,8 +115,6 @@ class _Frames:
     """The figure and its moving artists; ``draw(k)`` renders step k into the canvas."""
 
     def __init__(self, record: dict, scn, grid):
-        from matplotlib.colors import to_rgba
-
         self.record, self.grid, self.s = record, grid, record["steps"]
         self.replay = Replay(record, scn, grid)
         self.fp = self.replay.lp.footprint
@@ -148,7 +146,6 @@ class _Frames:
         lax.legend(handles=handles, loc="upper left", fontsize=8, frameon=False, borderaxespad=0.0)
         self.main, self.view = self._artists(ax, True), self._artists(vax, False)
         self.view_box = ax.add_patch(_rect(fill=False, ec="#555555", lw=0.8))
-        self.fan_rgba = np.array([to_rgba(STYLE["inadmissible"], 0.8), to_rgba(STYLE["admissible"], 1.0)])
         # the close-up's map, written straight into its pixels: the map's colours, top row first,
         # and a last column for "outside the map"
         rgb = (map_image(grid) * 255 + 0.5).astype(np.uint8)
@@ -171,7 +168,7 @@ class _Frames:
         of its rollouts only the chosen one shows; in the close-up the robot is an outline, so
         every rollout inside it shows, and each rollout's end is a dot (seen even when the
         rollout has no length)."""
-        from matplotlib.collections import LineCollection, PolyCollection
+        from matplotlib.collections import PolyCollection
         from matplotlib.patches import Circle, Polygon
 
         a = {"animated": True}
@@ -186,8 +183,11 @@ class _Frames:
                                   Polygon(fp.vertices, closed=True, **robot)),
             "head": ax.plot([], [], "-", color="k", lw=1.5, **a)[0],
             **{f"contact_{k}": ax.plot([], [], **contact_marker(k), **a)[0] for k in ("static", "dynamic")},
-            "fan": None if main else ax.add_collection(LineCollection([], lw=1.1, **a)),
-            "ends": None if main else ax.scatter([], [], s=10, lw=0, **a),
+            # each a single path (rollouts apart at NaNs): one stroke, not one per rollout
+            **{f"fan_{kind}": None if main else ax.plot([], [], "-", color=STYLE[kind], lw=1.1, alpha=alpha, **a)[0]
+               for kind, alpha in (("inadmissible", 0.8), ("admissible", 1.0))},
+            **{f"ends_{kind}": None if main else ax.plot([], [], "o", color=STYLE[kind], ms=2.5, mew=0, **a)[0]
+               for kind in ("inadmissible", "admissible")},
             "chosen": ax.plot([], [], "-", color=STYLE["chosen"], lw=2.0 if main else 3.0, **a)[0],
             "goal": ax.plot([], [], "D", color=STYLE["local_goal"], ms=5, **a)[0],
         }
@@ -234,17 +234,18 @@ class _Frames:
             arts["robot"].set_xy(np.column_stack([x + v[:, 0] * c - v[:, 1] * sn, y + v[:, 0] * sn + v[:, 1] * c]))
         r = self.fp.circumscribed
         arts["head"].set_data([x, x + r * math.cos(th)], [y, y + r * math.sin(th)])
-        if len(traj) and arts["fan"] is not None:
-            show = np.unique(np.linspace(0, len(traj) - 1, min(len(traj), MAX_LINES)).astype(int))
-            ok = allowed[show]
-            order = np.argsort(ok, kind="stable")  # refused first, allowed drawn over them
-            colours = self.fan_rgba[ok[order].astype(int)]
-            arts["fan"].set_segments(traj[show[order], :, :2])
-            arts["fan"].set_color(colours)
-            arts["ends"].set_offsets(traj[show[order], -1, :2])
-            arts["ends"].set_facecolor(colours)
-        else:
-            empty |= {"fan", "ends"}
+        if arts["fan_admissible"] is not None:
+            show = np.unique(np.linspace(0, len(traj) - 1, min(len(traj), MAX_LINES)).astype(int)) if len(traj) else []
+            for kind, pick in (("inadmissible", ~allowed[show]), ("admissible", allowed[show])):
+                # through every 3rd pose and the last: the arcs stay within a pixel
+                poses = np.unique(np.r_[np.arange(0, traj.shape[1], 3), traj.shape[1] - 1]) if len(traj) else []
+                lines = traj[np.asarray(show)[pick]][:, poses, :2] if len(traj) else np.zeros((0, 1, 2))
+                if not len(lines):
+                    empty |= {f"fan_{kind}", f"ends_{kind}"}
+                    continue
+                gaps = np.concatenate([lines, np.full((len(lines), 1, 2), np.nan)], axis=1).reshape(-1, 2)
+                arts[f"fan_{kind}"].set_data(gaps[:, 0], gaps[:, 1])
+                arts[f"ends_{kind}"].set_data(lines[:, -1, 0], lines[:, -1, 1])
         if 0 <= chosen < len(traj):
             arts["chosen"].set_data(traj[chosen, :, 0], traj[chosen, :, 1])
         else:
