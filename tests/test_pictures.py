@@ -221,8 +221,11 @@ def test_animation_legend_names_what_frames_show(run20):
 
 
 def test_progress_bar_appears_on_stderr_only_after_a_second(monkeypatch):
+    import rich.console
+
     clock = iter([0.0, 0.4, 0.9, 1.2, 1.5])
     monkeypatch.setattr(anim.time, "perf_counter", lambda: next(clock))
+    monkeypatch.setattr(rich.console.Console, "is_terminal", property(lambda self: True))
     with anim._Progress(10, True, "writing x.gif") as bar:
         bar.advance()
         bar.advance()
@@ -235,6 +238,15 @@ def test_progress_bar_appears_on_stderr_only_after_a_second(monkeypatch):
     with anim._Progress(10, False, "x") as quiet:
         quiet.advance()
         assert quiet.bar is None
+
+
+def test_no_progress_bar_when_stderr_is_not_a_terminal(monkeypatch):
+    clock = iter([0.0, 5.0, 6.0])
+    monkeypatch.setattr(anim.time, "perf_counter", lambda: next(clock))
+    with anim._Progress(10, True, "writing x.gif") as bar:  # pytest captures stderr: not a terminal
+        bar.advance()
+        bar.advance()
+        assert bar.bar is None
 
 
 def test_mp4_has_every_frame_at_the_frame_size(run20, tmp_path):

@@ -302,7 +302,7 @@ def _rect(**kw):
 
 
 class _Progress:
-    """A rich progress bar on stderr that appears only once the export has taken a second."""
+    """A rich progress bar on stderr (a terminal) that appears once the export has taken a second."""
 
     def __init__(self, total: int, enabled: bool, label: str):
         self.total, self.enabled, self.label = total, enabled, label
@@ -318,9 +318,12 @@ class _Progress:
             from rich.console import Console
             from rich.progress import Progress
 
-            self.bar = Progress(console=Console(stderr=True), transient=True)
-            self.bar.start()
-            self.task = self.bar.add_task(self.label, total=self.total, completed=self.done)
+            console = Console(stderr=True)
+            self.enabled = console.is_terminal  # no bar into a log file or a pipe
+            if self.enabled:
+                self.bar = Progress(console=console, transient=True)
+                self.bar.start()
+                self.task = self.bar.add_task(self.label, total=self.total, completed=self.done)
         elif self.bar is not None:
             self.bar.update(self.task, completed=self.done)
 
