@@ -110,30 +110,29 @@ def reference_gif(record: dict, scn, grid, path, stride: int) -> int:
     return len(frames)
 
 
-def _rates(fn, runs: int) -> tuple[Timing, int]:
-    """Frames per second of ``runs`` timed calls after one untimed (``fn`` returns its frames)."""
+def _cpu() -> float:
+    """CPU seconds of this process and of its children waited for (ffmpeg, eadfa subprocesses)."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
+def _timed(fn) -> tuple[float, float]:
+    """(wall s, CPU s) of one call."""
+    t0, c0 = time.perf_counter(), _cpu()
     fn()
-    rates, frames = [], 0
-    for _ in range(runs):
-        t0 = time.perf_counter()
-        frames = fn()
-        rates.append(frames / (time.perf_counter() - t0))
-    return Timing(rates), frames
+    return time.perf_counter() - t0, _cpu() - c0
 
 
-def _cli_seconds(args: list[str], runs: int, cwd: str) -> Timing:
+def _cli(args: list[str], cwd: str):
     exe = shutil.which("eadfa", path=str(Path(sys.executable).parent))
     cmd = [exe] if exe else [sys.executable, "-c", "from eadfa_cli.cli import main; main()"]
-    times = []
-    for i in range(runs + 1):
-        t0 = time.perf_counter()
+
+    def call():
         proc = subprocess.run([*cmd, *args], cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        dt = time.perf_counter() - t0
         if proc.returncode not in (0, 3):
             raise RuntimeError(f"eadfa {' '.join(args)} exited {proc.returncode}: {proc.stderr.decode()[-1000:]}")
-        if i:  # the first run warms the numba cache and the page cache
-            times.append(dt)
-    return Timing(times)
+
+    return call
 
 
 def run(quick: bool, out: dict) -> list[Table]:
@@ -146,47 +145,66 @@ def run(quick: bool, out: dict) -> list[Table]:
     record, scn, grid = _run()
     n = len(record["steps"]["t"])
     frames = len(frame_steps(n, stride))
-    cols = [("what", "export", "s"), ("frames", "frames", "d"), ("fps", "frames/s (median)", "f1"),
-            ("range", "min–max", "range_f2s"), ("runs", "runs", "d"), ("ratio", "/ reference", "x")]
-    table = Table(f"Animation export of a {SCENARIO} run ({n} control steps, every {stride}th: {frames} frames), "
-                  "frames per second (ratio = median / the reference's median, same run)", cols)
-    rows = []
     with tempfile.TemporaryDirectory(prefix="eadfa-bench-gif-") as tmp:
-        gif = Path(tmp) / "new.gif"
-        t, _ = _rates(lambda: write_animation(record, scn, grid, gif, stride=stride, progress=False).frames, runs)
-        rows.append(("GIF: one figure, only what changed drawn, streamed (eadfa)", t, runs))
+        tmp_p = Path(tmp)
+        jobs = {"ref": (lambda: reference_gif(record, scn, grid, tmp_p / "ref.gif", stride), ref_runs),
+                "gif": (lambda: write_animation(record, scn, grid, tmp_p / "new.gif", stride=stride, progress=False),
+                        runs)}
         if not ffmpeg_missing():
-            mp4 = Path(tmp) / "new.mp4"
-            t, _ = _rates(lambda: write_animation(record, scn, grid, mp4, stride=stride, progress=False).frames, runs)
-            rows.append(("MP4 (imageio-ffmpeg): the same frames", t, runs))
-        # the reference last, without a warm-up run of its own (everything it loads is loaded)
-        ref = Timing([])
-        for _ in range(ref_runs):
-            t0 = time.perf_counter()
-            ref.times.append(reference_gif(record, scn, grid, Path(tmp) / "ref.gif", stride) / (time.perf_counter() - t0))
-        rows.insert(0, ("GIF: the whole figure redrawn every frame (reference: the export before issue 16)", ref,
-                        ref_runs))
-        plain = _cli_seconds(["simulate", SCENARIO], cli_runs, tmp)
-        with_gif = _cli_seconds(["simulate", SCENARIO, "--gif", str(Path(tmp) / "cli.gif"), "--stride", str(stride)],
-                                cli_runs, tmp)
-    for what, t, k in rows:
-        table.rows.append({"what": what, "frames": frames, "fps": t.median, "range": (t.lo, t.hi), "runs": k,
-                           "ratio": t.median / ref.median, "timing": t.as_dict()})
-    export_s = with_gif.median - plain.median
-    fps = frames / export_s if export_s > 0 else None
+            jobs["mp4"] = (lambda: write_animation(record, scn, grid, tmp_p / "new.mp4", stride=stride,
+                                                   progress=False), runs)
+        jobs["cli_plain"] = (_cli(["simulate", SCENARIO], tmp), cli_runs)
+        jobs["cli_gif"] = (_cli(["simulate", SCENARIO, "--gif", str(tmp_p / "cli.gif"), "--stride", str(stride)], tmp),
+                           cli_runs)
+        for name, (fn, _) in jobs.items():  # warm-up: caches, fonts, numba, the page cache
+            if name != "ref":
+                fn()
+        # interleaved rounds, so that every job meets the same changes of load on a shared machine
+        got: dict[str, list[tuple[float, float]]] = {name: [] for name in jobs}
+        for i in range(max(k for _, k in jobs.values())):
+            for name, (fn, k) in jobs.items():
+                if i < k:
+                    got[name].append(_timed(fn))
+    cols = [("what", "export", "s"), ("frames", "frames", "d"), ("fps", "frames/s (median)", "f1"),
+            ("range", "min–max", "range_f2s"), ("ratio", "/ reference", "x"), ("cpu_fps", "frames per CPU s", "f1"),
+            ("cpu_ratio", "/ reference (CPU)", "x"), ("runs", "runs", "d")]
+    table = Table(f"Animation export of a {SCENARIO} run ({n} control steps, every {stride}th: {frames} frames), "
+                  "frames per second of wall time and of CPU time (ratios: median / the reference's median, "
+                  "same run)", cols)
+
+    def rates(name, col):
+        return Timing([frames / t[col] for t in got[name]])
+
+    ref_w, ref_c = rates("ref", 0), rates("ref", 1)
+    labels = {"ref": "GIF: the whole figure redrawn every frame (reference: the export before issue 16)",
+              "gif": "GIF: one figure, only what changed drawn, streamed (eadfa)",
+              "mp4": "MP4 (imageio-ffmpeg, its encoder's CPU included): the same frames"}
+    for name, label in labels.items():
+        if name in got:
+            w, c = rates(name, 0), rates(name, 1)
+            table.rows.append({"what": label, "frames": frames, "fps": w.median, "range": (w.lo, w.hi),
+                               "ratio": w.median / ref_w.median, "cpu_fps": c.median,
+                               "cpu_ratio": c.median / ref_c.median, "runs": len(w.times), "wall_fps": w.as_dict(),
+                               "cpu": c.as_dict()})
+    plain = [Timing([t[col] for t in got["cli_plain"]]).median for col in (0, 1)]
+    with_gif = [Timing([t[col] for t in got["cli_gif"]]).median for col in (0, 1)]
+    fps = [frames / (g - p) if g > p else None for g, p in zip(with_gif, plain)]
     table.rows.append({"what": f"CLI: eadfa simulate {SCENARIO} --gif out.gif --stride {stride}, minus the same "
-                               "without --gif", "frames": frames, "fps": fps, "runs": cli_runs,
-                       "ratio": fps / ref.median if fps else None,
-                       "with_gif_s": with_gif.as_dict(), "without_gif_s": plain.as_dict()})
+                               "without --gif", "frames": frames, "fps": fps[0], "cpu_fps": fps[1], "runs": cli_runs,
+                       "ratio": fps[0] / ref_w.median if fps[0] else None,
+                       "cpu_ratio": fps[1] / ref_c.median if fps[1] else None,
+                       "with_gif_s": with_gif, "without_gif_s": plain})
     out["load_average_end"] = os.getloadavg()
     table.notes += [
-        f"in-process rows: {runs} timed exports after one untimed; the reference {ref_runs} (every frame kept in "
-        "memory and written at the end, as it did); frames/s = frames / wall time of one export, setup included "
-        "(figure, palette, local planner).",
-        f"CLI row: whole processes, {cli_runs} runs each after one warm-up; medians "
-        f"{with_gif.median:.2f} s with --gif, {plain.median:.2f} s without (frames/s: frames / their difference).",
+        f"{runs} timed exports each ({ref_runs} of the reference, which keeps every frame in memory and writes "
+        f"them at the end, as it did), in interleaved rounds after one untimed each (none for the reference); "
+        f"frames/s = frames / the time of one export, setup included (figure, palette, local planner). CPU time: "
+        "this process and the children it waited for (ffmpeg, the CLI runs).",
+        f"CLI row: whole processes, {cli_runs} runs each; medians {with_gif[0]:.2f} s with --gif, {plain[0]:.2f} s "
+        f"without (CPU {with_gif[1]:.2f} s, {plain[1]:.2f} s); frames/s = frames / their difference.",
         f"load average (1, 5, 15 min) at start {tuple(round(v, 2) for v in out['load_average_start'])}, "
-        f"at end {tuple(round(v, 2) for v in out['load_average_end'])}: the machine is shared, so wall times vary.",
+        f"at end {tuple(round(v, 2) for v in out['load_average_end'])}: the machine is shared, so wall times vary; "
+        "CPU times vary less.",
         f"run from {ROOT}",
     ]
     return [table]
