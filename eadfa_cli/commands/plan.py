@@ -64,7 +64,8 @@ def plan(
     set_: Annotated[list[str] | None, typer.Option("--set", metavar="KEY=VALUE",
                                                    help="Override any config key (repeatable).")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout, nothing else.")] = False,
-    plot: Annotated[str | None, typer.Option(metavar="FILE", help="Draw the map with every stage's path.")] = None,
+    plot: Annotated[str | None, typer.Option(metavar="FILE", help="Draw the map with every stage's path to this "
+                                                                  "picture (.png, .svg, .pdf, .jpg).")] = None,
     scen: Annotated[str | None, typer.Option(metavar="FILE", help="Moving AI .scen: plan every problem, compare "
                                                                   "with its optimal lengths.")] = None,
     limit: Annotated[int | None, typer.Option(min=1, metavar="N", help="With --scen: only the first N problems.")] = None,
@@ -112,7 +113,10 @@ def _run_plan(scenario, map_file, start, goal, optimizers, overrides, as_json, p
     if goal:
         extra["goal"] = goal
     if plot is not None:
+        from ..render.formats import plot_format
+
         check_output_path(plot, "--plot")
+        plot_format(plot, "--plot")
     scn, _raw, grid = load_world(scenario, overrides, extra)
     from ..errors import ConfigError, NoPathFound
     from ..global_planner import build_chain, plan_document, stage_rows

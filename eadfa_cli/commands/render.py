@@ -26,9 +26,11 @@ REASON_SHORT = {"contact along the rollout": "contact", "cannot brake before the
 
 def render(
     record: Annotated[str, typer.Argument(metavar="RUN", help="A run record written by `eadfa simulate --out`.")],
-    gif: Annotated[str | None, typer.Option(metavar="FILE", help="Write an animated GIF.")] = None,
-    plot: Annotated[str | None, typer.Option(metavar="FILE", help="Write a picture: trajectory + "
-                                                                  "linear-velocity curve.")] = None,
+    gif: Annotated[str | None, typer.Option(metavar="FILE", help="Write an animation of the run: .gif, or .mp4 "
+                                                                 "(needs imageio-ffmpeg).")] = None,
+    plot: Annotated[str | None, typer.Option(metavar="FILE", help="Write a picture (.png, .svg, .pdf, .jpg): "
+                                                                  "trajectory over the map + linear-velocity "
+                                                                  "curve.")] = None,
     step: Annotated[int | None, typer.Option(min=0, metavar="N", help="Explain this control step's choice.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="With --step: one JSON object on stdout.")] = False,
     stride: Annotated[int, typer.Option(min=1, metavar="N", help="GIF: every N-th step.")] = 5,
@@ -51,6 +53,12 @@ def render(
     for opt, val in (("--gif", gif), ("--plot", plot)):
         if val is not None:
             check_output_path(val, opt)
+    from ..render.formats import animation_format, plot_format
+
+    if plot is not None:
+        plot_format(plot, "--plot")
+    if gif is not None:
+        animation_format(gif, "--gif")
     if gif is None and plot is None and step is None:
         raise ConfigError("nothing to do: give --gif, --plot or --step")
     rec = load_run(record)
@@ -68,9 +76,9 @@ def render(
         plot_run(rec, grid, plot)
         wrote(plot, "trajectory and speed")
     if gif:
-        from ..render.run import write_gif
+        from ..render.animation import write_animation
 
-        write_gif(rec, scn, grid, gif, stride=stride, fps=fps, progress=not (as_json or is_quiet()))
+        write_animation(rec, scn, grid, gif, stride=stride, fps=fps, progress=not (as_json or is_quiet()))
         wrote(gif, "the animation")
     if step is None:
         return 0

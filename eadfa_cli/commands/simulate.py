@@ -62,9 +62,11 @@ def simulate(
                                                          "nothing else.")] = False,
     out: Annotated[str | None, typer.Option(metavar="FILE", help="Save the full run record (JSON) for "
                                                                  "`eadfa render`.")] = None,
-    gif: Annotated[str | None, typer.Option(metavar="FILE", help="Write an animated GIF of the run.")] = None,
-    plot: Annotated[str | None, typer.Option(metavar="FILE", help="Write a picture: trajectory over the map + "
-                                                                  "linear-velocity curve.")] = None,
+    gif: Annotated[str | None, typer.Option(metavar="FILE", help="Write an animation of the run: .gif, or .mp4 "
+                                                                 "(needs imageio-ffmpeg).")] = None,
+    plot: Annotated[str | None, typer.Option(metavar="FILE", help="Write a picture (.png, .svg, .pdf, .jpg): "
+                                                                  "trajectory over the map + linear-velocity "
+                                                                  "curve.")] = None,
     stride: Annotated[int, typer.Option(min=1, metavar="N", help="GIF: draw every N-th control step.")] = 5,
     fps: Annotated[float, typer.Option(min=0.5, max=60, metavar="FPS", help="GIF frames per second.")] = 10.0,
     metrics: Annotated[str | None, typer.Option("--metrics", metavar="A,B,..",
@@ -90,6 +92,12 @@ def simulate(
     for opt, val in (("--out", out), ("--gif", gif), ("--plot", plot)):
         if val is not None:
             check_output_path(val, opt)
+    from ..render.formats import animation_format, plot_format
+
+    if plot is not None:
+        plot_format(plot, "--plot")
+    if gif is not None:
+        animation_format(gif, "--gif")
     if metrics is not None:
         from ..metrics.catalogue import parse_selection
 
@@ -146,9 +154,9 @@ def simulate(
         plot_run(drawn, grid, plot)
         wrote(plot, "trajectory and speed")
     if gif:
-        from ..render.run import write_gif
+        from ..render.animation import write_animation
 
-        write_gif(drawn, scn, grid, gif, stride=stride, fps=fps, progress=not (as_json or is_quiet()))
+        write_animation(drawn, scn, grid, gif, stride=stride, fps=fps, progress=not (as_json or is_quiet()))
         wrote(gif, "the animation")
     if as_json:
         print(json.dumps(summary))
