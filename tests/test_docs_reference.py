@@ -43,8 +43,14 @@ def _section(page: str, heading: str) -> str:
     """The text under ``heading`` up to the next heading of the same or a higher level."""
     level = len(heading.split(" ", 1)[0])
     body = page.index(heading + "\n") + len(heading) + 1
-    end = re.search(rf"^#{{1,{level}}} ", page[body:], re.M)
-    return page[body: body + end.start()] if end else page[body:]
+    fenced, pos = False, body
+    for line in page[body:].splitlines(keepends=True):
+        if line.startswith("```"):
+            fenced = not fenced
+        elif not fenced and re.match(rf"#{{1,{level}}} ", line):  # a '# comment' in a code block is no heading
+            return page[body:pos]
+        pos += len(line)
+    return page[body:]
 
 
 def _row(page: str, key: str) -> list[str]:
@@ -187,7 +193,8 @@ def test_cli_rows_carry_type_and_default(pages):
     assert _row(simulate, "--json")[:2] == ["flag", "off"]
     assert _row(simulate, "--set")[0] == "text, repeatable"
     assert "Usage: `eadfa simulate [OPTIONS] [SCENARIO]`" in simulate
-    assert _row(_section(pages["cli.md"], "## eadfa scenes generate"), "--kind")[1] == "required"
+    # --kind is checked by the command (so that --list runs without it); its help says it is required
+    assert _row(_section(pages["cli.md"], "## eadfa scenes generate"), "--kind")[2].startswith("Required")
     assert "Usage: `eadfa report [OPTIONS] DIR...`" in pages["cli.md"]
 
 

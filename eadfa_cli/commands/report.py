@@ -27,7 +27,7 @@ from ._common import Quiet, Verbose
 
 
 def report(
-    out_dirs: Annotated[list[str], typer.Argument(metavar="DIR...", help="Sweep --out folders (runs.jsonl, "
+    out_dirs: Annotated[list[str], typer.Argument(metavar="DIR", help="Sweep --out folders (runs.jsonl, "
                                                                         "sweep.json).")],
     metrics: Annotated[str | None, typer.Option("--metrics", metavar="A,B,..",
                                                 help="The metrics table shows these, or 'all' (default: a "

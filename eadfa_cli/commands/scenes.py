@@ -27,7 +27,7 @@ KINDS = ("clutter", "pairs")
 
 
 def generate(
-    kind: Annotated[str | None, typer.Option(metavar="KIND", help=f"The generator: {' | '.join(KINDS)} "
+    kind: Annotated[str | None, typer.Option(metavar="KIND", help=f"Required: the generator, {' | '.join(KINDS)} "
                                                                   "(docs/scenes.md).")] = None,
     out: Annotated[str | None, typer.Option(metavar="DIR", help="Folder to write the suite to (created; must "
                                                                 "not hold a suite yet).")] = None,
