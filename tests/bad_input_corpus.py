@@ -7,10 +7,19 @@ behind in the working folder (no output, no ``.OUT.png.*.part`` temp file).
 
 A case is (id, files, argv, exit code, regex for the one stderr line after "eadfa: error: "), or a
 ``pytest.param`` of those. Its fixture files are generated in a tmp folder of its own.
+
+The cases run in this process through the CLI's entry point (``eadfa_cli.cli.main``, the function
+the ``eadfa`` script calls), one after another, each in its own folder: a subprocess per case
+costs ~0.5-1 s of interpreter start-up and imports, most of the corpus's time. A sample of cases
+also runs as real processes and must give the same exit code, stdout and stderr
+(``test_bad_inputs.py::test_in_process_runs_are_what_the_process_gives``);
+``EADFA_CORPUS_SUBPROCESS=1`` runs every case as a process.
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import re
 import subprocess
@@ -27,10 +36,41 @@ from conftest import eadfa_cmd
 CLI = eadfa_cmd()
 
 
+ENV = {"COLUMNS": "120", "NO_COLOR": "1"}
+
+
 def run_cli(*args: str, cwd: Path, timeout: float = 120) -> subprocess.CompletedProcess:
-    env = {**os.environ, "COLUMNS": "120", "NO_COLOR": "1"}
+    env = {**os.environ, **ENV}
     env.pop("EADFA_DEBUG", None)
     return subprocess.run([*CLI, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
+
+
+def run_in_process(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    """``run_cli`` without the process: the entry point called here, in ``cwd``, with the same
+    environment, its streams captured."""
+    from eadfa_cli.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    saved_env = {k: os.environ.get(k) for k in (*ENV, "EADFA_DEBUG")}
+    here = os.getcwd()
+    os.environ.update(ENV)
+    os.environ.pop("EADFA_DEBUG", None)
+    code = 0
+    try:
+        os.chdir(cwd)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                main(list(args))
+            except SystemExit as e:
+                code = e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
+    finally:
+        os.chdir(here)
+        for k, v in saved_env.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+    return subprocess.CompletedProcess(["eadfa", *args], code, out.getvalue(), err.getvalue())
 
 
 def snapshot(folder: Path) -> set[str]:
@@ -142,12 +182,16 @@ def run_cases(request, tmp_path_factory, cases: list, test_name: str = "test_bad
         write_files(folder, files)
         jobs.append((cid, folder, argv))
 
+    as_process = os.environ.get("EADFA_CORPUS_SUBPROCESS") == "1"
+
     def one(job):
         cid, folder, argv = job
         before = snapshot(folder)
-        r = run_cli(*argv, cwd=folder)
+        r = (run_cli if as_process else run_in_process)(*argv, cwd=folder)
         return cid, (r, before, snapshot(folder))
 
+    if not as_process:  # chdir and the streams are the process's own: one case at a time
+        return dict(map(one, jobs))
     with ThreadPoolExecutor(max_workers=max(2, min(8, (os.cpu_count() or 2) + 1))) as pool:
         return dict(pool.map(one, jobs))
 

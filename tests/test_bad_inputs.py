@@ -20,6 +20,7 @@ from bad_input_corpus import (
     G,
     S,
     as_params,
+    case_values,
     check_bad_input,
     check_table,
     plan,
@@ -178,6 +179,30 @@ def corpus_runs(request, tmp_path_factory):
 @pytest.mark.parametrize("case_id, files, argv, code, pattern", as_params(CASES))
 def test_bad_input(corpus_runs, case_id, files, argv, code, pattern):
     check_bad_input(corpus_runs[case_id], code, pattern)
+
+
+def test_in_process_runs_are_what_the_process_gives(corpus_runs, tmp_path):
+    """The corpus runs the entry point in this process: every 12th case also runs as a real
+    ``eadfa`` process and must exit, print and leave files exactly alike."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    sample = [case_values(c) for c in CASES[::12]]
+    sample = [c for c in sample if c[0] in corpus_runs]
+    assert len(sample) >= 4
+
+    def one(case):
+        cid, files, argv, _code, _pattern = case
+        folder = tmp_path / cid
+        folder.mkdir()
+        write_files(folder, files)
+        before = snapshot(folder)
+        return cid, (run_cli(*argv, cwd=folder), before, snapshot(folder))
+
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        for cid, (r, before, after) in pool.map(one, sample):
+            mine, mine_before, mine_after = corpus_runs[cid]
+            assert (r.returncode, r.stdout, r.stderr) == (mine.returncode, mine.stdout, mine.stderr), cid
+            assert after - before == mine_after - mine_before, cid
 
 
 # ---------------------------------------------------------------------------------------------
