@@ -26,6 +26,7 @@ from bad_input_corpus import (
     plan,
     run_cases,
     run_cli,
+    run_in_process,
     snapshot,
     write_files,
 )
@@ -181,28 +182,32 @@ def test_bad_input(corpus_runs, case_id, files, argv, code, pattern):
     check_bad_input(corpus_runs[case_id], code, pattern)
 
 
-def test_in_process_runs_are_what_the_process_gives(corpus_runs, tmp_path):
+def test_in_process_runs_are_what_the_process_gives(tmp_path):
     """The corpus runs the entry point in this process: every 12th case also runs as a real
     ``eadfa`` process and must exit, print and leave files exactly alike."""
     from concurrent.futures import ThreadPoolExecutor
 
     sample = [case_values(c) for c in CASES[::12]]
-    sample = [c for c in sample if c[0] in corpus_runs]
     assert len(sample) >= 4
 
-    def one(case):
+    def folder_of(cid, how):
+        folder = tmp_path / how / cid
+        folder.mkdir(parents=True)
+        return folder
+
+    def one(case, runner, how):
         cid, files, argv, _code, _pattern = case
-        folder = tmp_path / cid
-        folder.mkdir()
+        folder = folder_of(cid, how)
         write_files(folder, files)
         before = snapshot(folder)
-        return cid, (run_cli(*argv, cwd=folder), before, snapshot(folder))
+        return runner(*argv, cwd=folder), snapshot(folder) - before
 
+    here = [one(c, run_in_process, "here") for c in sample]
     with ThreadPoolExecutor(max_workers=4) as pool:
-        for cid, (r, before, after) in pool.map(one, sample):
-            mine, mine_before, mine_after = corpus_runs[cid]
-            assert (r.returncode, r.stdout, r.stderr) == (mine.returncode, mine.stdout, mine.stderr), cid
-            assert after - before == mine_after - mine_before, cid
+        there = list(pool.map(lambda c: one(c, run_cli, "process"), sample))
+    for case, (r, new), (p, p_new) in zip(sample, here, there):
+        assert (p.returncode, p.stdout, p.stderr) == (r.returncode, r.stdout, r.stderr), case[0]
+        assert p_new == new, case[0]
 
 
 # ---------------------------------------------------------------------------------------------
