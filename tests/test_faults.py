@@ -11,27 +11,32 @@ import pytest
 from conftest import eadfa_cmd
 
 
-def _start_long_gif(tmp_path):
-    # compile and cache every kernel first (a fresh clone has a cold numba cache), so the signal
-    # lands in the GIF export, which is what this test is about
+@pytest.fixture(scope="module")
+def warm_run_s(tmp_path_factory):
+    """Seconds of a ``simulate paper-30x30-s2`` run that also compiles and caches every kernel a
+    fresh clone lacks (then the wait is longer, which is safe), so that a signal sent later lands
+    in the GIF export, which is what these tests are about."""
     t0 = time.monotonic()
-    subprocess.run([*eadfa_cmd(), "simulate", "paper-30x30-s2", "--json"], cwd=tmp_path, capture_output=True,
-                   check=False, timeout=300)
-    warm = time.monotonic() - t0
+    subprocess.run([*eadfa_cmd(), "simulate", "paper-30x30-s2", "--json"], cwd=tmp_path_factory.mktemp("warm"),
+                   capture_output=True, check=False, timeout=300)
+    return time.monotonic() - t0
+
+
+def _start_long_gif(tmp_path, warm_run_s):
     # stride 1 on the longest bundled run: drawing its frames takes far longer than the run itself,
     # so waiting a little longer than the warm run (start-up and simulation) lands in the export
     # even on a loaded machine
     proc = subprocess.Popen([*eadfa_cmd(), "simulate", "paper-30x30-s2", "--gif", str(tmp_path / "run.gif"),
                              "--stride", "1", "--plot", str(tmp_path / "run.png"), "--json"],
                             cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(max(3.0, 1.5 * warm))
+    time.sleep(max(3.0, 1.5 * warm_run_s))
     assert proc.poll() is None, "the export finished before it could be interrupted"
     return proc
 
 
 @pytest.mark.skipif(os.name != "posix", reason="POSIX signals")
-def test_ctrl_c_during_gif_export_leaves_nothing(tmp_path):
-    proc = _start_long_gif(tmp_path)
+def test_ctrl_c_during_gif_export_leaves_nothing(tmp_path, warm_run_s):
+    proc = _start_long_gif(tmp_path, warm_run_s)
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 130
@@ -45,8 +50,8 @@ def test_ctrl_c_during_gif_export_leaves_nothing(tmp_path):
 
 
 @pytest.mark.skipif(os.name != "posix", reason="POSIX signals")
-def test_sigkill_during_gif_export_never_leaves_a_partial_target(tmp_path):
-    proc = _start_long_gif(tmp_path)
+def test_sigkill_during_gif_export_never_leaves_a_partial_target(tmp_path, warm_run_s):
+    proc = _start_long_gif(tmp_path, warm_run_s)
     proc.kill()
     proc.communicate(timeout=60)
     assert not (tmp_path / "run.gif").exists()
