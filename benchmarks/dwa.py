@@ -34,7 +34,7 @@ from eadfa_cli.kernels.layouts import OBSTACLE_STATE, WINDOW, one
 from eadfa_cli.kernels.rollout import dwa_rollouts
 occ = np.zeros((30, 30), np.uint8); occ[9:16, 12:14] = 1
 window = one(WINDOW, v_min=0.0, v_max=0.8, w_max=0.698, a_v=0.2, a_w=0.873, v_res=0.01, w_res=0.01745,
-             v_samples=21, w_samples=41, dt=0.1, predict_time=3.0, gap_cap=5.0)
+             v_samples=21, w_samples=41, dt=0.1, predict_time=3.0, max_turn=0.0, gap_cap=5.0, max_squares=4096)
 field = np.full(occ.shape, 1.0)
 circles = np.array([[0.0, 0.0, 0.4]])
 args = (occ, field, 1.0, 0.0, 0.0, window, circles, 9.5, 11.5, 0.3, 0.4, 0.0, np.zeros(0, OBSTACLE_STATE), 2, False)
@@ -173,6 +173,7 @@ def run(quick: bool, out: dict) -> list[Table]:
     from eadfa_cli.kernels.layouts import WINDOW, one
     from eadfa_cli.kernels.rollout import dwa_rollouts
     from eadfa_cli.loading import load_scenario
+    from eadfa_cli.local_planner import MAX_SQUARES
     from eadfa_cli.maps import clearance_field
     from eadfa_cli.types import Grid
 
@@ -211,7 +212,9 @@ def run(quick: bool, out: dict) -> list[Table]:
             print(f"python-motion-planning DWA skipped: {pmp_reason}")
         for k in counts:
             dyn = make_obstacles(k, occ)
-            window = one(WINDOW, **p, v_samples=0, w_samples=0, gap_cap=cap - radius)
+            # no turn limit and always the exact list of squares: the numpy twin computes exact clearances
+            window = one(WINDOW, **p, v_samples=0, w_samples=0, max_turn=0.0, gap_cap=cap - radius,
+                         max_squares=MAX_SQUARES)
             kargs = (occ, field, 1.0, 0.0, 0.0, window, circles, x, y, th, v_c, w_c, dyn, 2, False)
             cols5 = [np.ascontiguousarray(dyn[f]) for f in ("x", "y", "vx", "vy", "half")]
             nargs = (squares, occ.shape, 1.0, 0.0, 0.0, x, y, th, v_c, w_c, p["v_min"], p["v_max"], p["w_max"],
