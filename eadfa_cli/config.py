@@ -255,7 +255,8 @@ class GlobalPlannerConfig(_Model):
 
 
 class SceneConfig(_Model):
-    kind: Literal["clutter", "pairs"] = Field(description="the generator (docs/scenes.md): clutter, pairs")
+    kind: Literal["clutter", "pairs", "blocks"] = Field(description="the generator (docs/scenes.md, "
+                                                                    "docs/dynamic-scenes.md): clutter, pairs, blocks")
     seed: int = Field(0, ge=0, le=2**31, description="the scene of a run with seed s is generated from seed + s")
     params: dict[str, Any] = Field(default_factory=dict, description="the generator's parameters (docs/scenes.md)")
 

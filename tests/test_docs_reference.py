@@ -17,7 +17,7 @@ from pydantic import BaseModel
 
 from eadfa_cli import config, registry
 from eadfa_cli.cli import app
-from eadfa_cli.scenes import clutter, pairs
+from eadfa_cli.scenes import blocks, clutter, pairs
 from eadfa_cli.sweep import SweepConfig
 
 sys.path.append(str(ROOT / "docs"))
@@ -31,7 +31,7 @@ SECTIONS = {"": config.Scenario, "map.": config.MapConfig, "robot.": config.Robo
             "global_planner.instances.NAME.": config.OptimizerInstance,
             "local_planner.": config.LocalPlannerConfig, "sim.": config.SimConfig,
             "obstacles.N.": config.ObstacleConfig, "scene.": config.SceneConfig, "plugins.": config.PluginsConfig}
-OTHER_MODELS = (clutter.Params, pairs.Params, SweepConfig)
+OTHER_MODELS = (clutter.Params, pairs.Params, blocks.Params, SweepConfig)
 
 
 @pytest.fixture(scope="module")
@@ -110,7 +110,7 @@ def test_every_config_key_has_a_row(pages):
     for prefix, model in SECTIONS.items():
         for name in model.model_fields:
             _row(page, prefix + name)
-    for model in (clutter.Params, pairs.Params):
+    for model in (clutter.Params, pairs.Params, blocks.Params):
         for name in model.model_fields:
             _row(page, "scene.params." + name)
     sweep = _section(page, "## Sweep files")

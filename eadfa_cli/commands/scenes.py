@@ -23,7 +23,7 @@ import typer
 
 from ._common import Quiet, Verbose, complete
 
-KINDS = ("clutter", "pairs")
+KINDS = ("clutter", "pairs", "blocks")
 
 
 def generate(

@@ -5,8 +5,9 @@ moving obstacles, for the kinds that have them), always the same for the same se
 passable for the scenario's robot. A scenario with a ``[scene]`` table is such a family of
 worlds: run i of a sweep (seed s + i) meets scene ``scene.seed + s + i``.
 
-Kinds: ``clutter`` (a field of small round obstacles to cross, ``clutter.py``) and ``pairs``
-(start/goal pairs on the scenario's own map, ``pairs.py``).
+Kinds: ``clutter`` (a field of small round obstacles to cross, ``clutter.py``), ``pairs``
+(start/goal pairs on the scenario's own map, ``pairs.py``) and ``blocks`` (a block world with
+moving squares timed against the robot's path, ``blocks.py``).
 """
 
 from __future__ import annotations
@@ -30,9 +31,9 @@ class Scene:
 
 
 def _kinds():
-    from . import clutter, pairs
+    from . import blocks, clutter, pairs
 
-    return {"clutter": clutter, "pairs": pairs}
+    return {"clutter": clutter, "pairs": pairs, "blocks": blocks}
 
 
 def params_of(scn):
