@@ -208,7 +208,7 @@ class ObstacleConfig(_Model):
     kind: Literal["linear", "pingpong", "waypoints"] = Field(
         description="the motion: linear (start + velocity * t) | pingpong (back and forth between two points) | "
                     "waypoints (along a polyline)")
-    size: float = Field(0.8, gt=0, description="m, side of the square")
+    size: float = Field(0.8, gt=0, description="m, side of the square (a disc: its diameter, 2 * radius)")
     start: tuple[float, float] | None = Field(None, description="m, the centre at t = 0 (linear)")
     velocity: tuple[float, float] | None = Field(None, description="m/s, the velocity [vx, vy] (linear)")
     stop_at: tuple[float, float] | None = Field(None, description="m, optional (linear): stays there once reached")
@@ -219,9 +219,20 @@ class ObstacleConfig(_Model):
     loop: bool = Field(True, description="waypoints: back to the first point, else stop at the last")
     start_time: float = Field(0.0, ge=0, description="s; waits at its first point until then")
     group: str | None = Field(None, description="obstacles of one group share their jitter draws")
+    shape: Literal["square", "disc"] = Field("square", description="square (axis-aligned, side size) | disc (a "
+                                                                   "round, pedestrian-like obstacle of radius radius)")
+    radius: float | None = Field(None, gt=0, description="m, the disc's radius (shape disc; its size is 2 * radius)")
 
     @model_validator(mode="after")
     def _motion(self):
+        if self.shape == "disc":
+            if self.radius is None:
+                raise ValueError("a disc obstacle needs a radius")
+            if "size" in self.model_fields_set and self.size != 2.0 * self.radius:
+                raise ValueError(f"a disc's size is its diameter, 2 * radius = {2.0 * self.radius:g}: give radius alone")
+            self.size = 2.0 * self.radius
+        elif self.radius is not None:
+            raise ValueError("radius is for shape = \"disc\" (a square has size)")
         if self.kind == "linear":
             if self.start is None or self.velocity is None:
                 raise ValueError("a linear obstacle needs start and velocity")

@@ -1,4 +1,5 @@
-"""Moving obstacles as data (SPEC §6): axis-aligned squares whose centre is a pure function of time.
+"""Moving obstacles as data (SPEC §6): axis-aligned squares or discs (``shape = "disc"``,
+pedestrian-like) whose centre is a pure function of time.
 
 Motions:
   linear     start + velocity * t, optionally frozen at ``stop_time`` (s) or at the ``stop_at``
@@ -38,8 +39,13 @@ class MovingObstacles:
 
     @property
     def sizes(self) -> list[float]:
-        """Side of each square, m."""
+        """Side of each square (a disc: its diameter), m."""
         return [2.0 * float(h) for h in self.motions["half"]]
+
+    @property
+    def discs(self) -> list[bool]:
+        """Which obstacles are discs (the others are squares)."""
+        return [bool(d) for d in self.motions["disc"]]
 
     def states(self, t: float, out: np.ndarray | None = None) -> np.ndarray:
         """Every obstacle's centre, velocity and half side at time t (``layouts.OBSTACLE_STATE``)."""
@@ -114,6 +120,7 @@ def build_obstacles(configs, seed: int | None, jitter: bool, jitter_pos: float, 
         m["dir_x"], m["dir_y"] = direction
         m["stop_time"], m["start_time"], m["loop"] = stop_time, c.start_time, c.loop
         m["total"], m["half"] = float(lengths.sum()), 0.5 * c.size
+        m["disc"] = c.shape == "disc"
         m["first_leg"], m["n_points"] = len(legs), len(line)
         for j, p in enumerate(line):
             legs.append((float(p[0]), float(p[1]), float(lengths[j]) if j < len(lengths) else 0.0))

@@ -53,14 +53,18 @@ def static_clearance(occ, res, ox, oy, px, py):
 
 
 def dynamic_clearance(obstacles, mode, px, py, t):
-    """obstacles: list of (x, y, vx, vy, half side) at time 0."""
+    """obstacles: list of (x, y, vx, vy, half side[, disc]) at time 0; a disc's half side is its
+    radius, its distance the centre distance minus the radius (0 inside)."""
     best = math.inf
     if mode == 0:
         return best
-    for cx, cy, vx, vy, h in obstacles:
+    for cx, cy, vx, vy, h, *disc in obstacles:
         if mode == 2:
             cx, cy = cx + vx * t, cy + vy * t
-        best = min(best, point_box(px, py, cx - h, cy - h, cx + h, cy + h))
+        if disc and disc[0]:
+            best = min(best, max(0.0, math.hypot(px - cx, py - cy) - h))
+        else:
+            best = min(best, point_box(px, py, cx - h, cy - h, cx + h, cy + h))
     return best
 
 

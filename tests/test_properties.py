@@ -111,7 +111,7 @@ def squares(draw, grid):
     vy = [draw(st.floats(-0.5, 0.5)) for _ in range(k)]
     out = np.zeros(k, OBSTACLE_STATE)
     for i in range(k):
-        out[i] = (xs[i], ys[i], vx[i], vy[i], 0.4)
+        out[i]["x"], out[i]["y"], out[i]["vx"], out[i]["vy"], out[i]["half"] = xs[i], ys[i], vx[i], vy[i], 0.4
     return out
 
 

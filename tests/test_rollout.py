@@ -21,10 +21,11 @@ FIELDS = ("v", "w", "end", "end_gap", "min_gap", "static_gap", "dynamic_gap", "f
 
 
 def squares(obstacles):
-    """(x, y, vx, vy, half) tuples as the kernels' OBSTACLE_STATE array."""
+    """(x, y, vx, vy, half[, disc]) tuples as the kernels' OBSTACLE_STATE array (fields by name)."""
     out = np.zeros(len(obstacles), OBSTACLE_STATE)
     for i, o in enumerate(obstacles):
-        out[i] = tuple(o)
+        for name, value in zip(("x", "y", "vx", "vy", "half", "disc"), o):
+            out[i][name] = value
     return out
 
 
@@ -135,6 +136,24 @@ def test_kernel_matches_twin_when_reading_the_field(seed):
     case["obstacles"] = [(1.0, 1.5, 0.3, -0.2, 0.2)]
     assert scan_path_used(case)
     assert_same(run(**case), twin(**case, use_field=True))
+
+
+def with_discs(case, seed):
+    """The case with every other moving obstacle a disc (radius = its half side), and at least two."""
+    rng = np.random.default_rng(seed)
+    sx, sy = case["state"][:2]
+    extra = [(sx + float(rng.uniform(-2, 2)), sy + float(rng.uniform(-2, 2)), float(rng.uniform(-0.8, 0.8)),
+              float(rng.uniform(-0.8, 0.8)), float(rng.uniform(0.1, 0.5))) for _ in range(2)]
+    case["obstacles"] = [(*o[:5], k % 2 == 0) for k, o in enumerate(list(case["obstacles"]) + extra)]
+    case["mode"] = 1 + seed % 2
+    return case
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_kernel_matches_twin_with_discs(seed):
+    case = with_discs(random_case(5000 + seed), seed)
+    assert_same(run(**case), twin(**case))
+    assert_bitwise(run(**case), scalar_loop(**case))
 
 
 def test_field_clearance_is_a_lower_bound_exact_at_cell_centres():

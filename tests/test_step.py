@@ -126,9 +126,10 @@ def test_occupancy_counts_blocked_neighbours_outside_cells_and_moving_squares():
     assert occupancy(occ, 1.0, 0.0, 0.0, 5.5, 5.5, NO_SQUARES) == 3 / 8
     assert occupancy(occ, 1.0, 0.0, 0.0, 0.5, 0.5, NO_SQUARES) == 5 / 8  # corner cell: 5 neighbours outside
     sq = np.zeros(1, OBSTACLE_STATE)
-    sq[0] = (4.5, 5.5, 0.0, 0.0, 0.4)  # overlaps the west neighbour (4, 5) only
+    sq["y"], sq["half"] = 5.5, 0.4
+    sq["x"] = 4.5  # overlaps the west neighbour (4, 5) only
     assert occupancy(occ, 1.0, 0.0, 0.0, 5.5, 5.5, sq) == 4 / 8
-    sq[0] = (3.5, 5.5, 0.0, 0.0, 0.4)  # 0.1 m clear of it: the square overlaps no neighbour
+    sq["x"] = 3.5  # 0.1 m clear of it: the square overlaps no neighbour
     assert occupancy(occ, 1.0, 0.0, 0.0, 5.5, 5.5, sq) == 3 / 8
 
 
@@ -249,8 +250,10 @@ def test_kernels_match_the_readable_twin_on_random_steps(sets):
         k = int(rng.integers(0, 4))
         dyn = np.zeros(k, OBSTACLE_STATE)
         for j in range(k):  # squares near the robot, some on top of it: then nothing is admissible
-            dyn[j] = (state[0] + rng.uniform(-1.5, 1.5), state[1] + rng.uniform(-1.5, 1.5),
-                      rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4), 0.4)
+            row = (state[0] + rng.uniform(-1.5, 1.5), state[1] + rng.uniform(-1.5, 1.5),
+                   rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4), 0.4)
+            for name, value in zip(("x", "y", "vx", "vy", "half"), row):
+                dyn[j][name] = value
         goal = (state[0] + rng.uniform(-4, 4), state[1] + rng.uniform(-4, 4))
         target = (float(scn.goal[0]), float(scn.goal[1]))
         rho_point = (state[0] + rng.uniform(-2, 2), state[1] + rng.uniform(-2, 2))

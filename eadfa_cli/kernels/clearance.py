@@ -109,10 +109,11 @@ def squares_clearance(sq, px, py, best):
 @njit
 def nearby_dynamic(px, py, reach, horizon, dyn, dyn_mode):
     """The moving squares of ``dyn`` (``layouts.OBSTACLE_STATE``) that can come within ``reach``
-    of (px, py) over ``horizon`` seconds (mode 2; mode 1: as they stand), compacted into a (k, 5)
-    array x, y, vx, vy, half."""
+    of (px, py) over ``horizon`` seconds (mode 2; mode 1: as they stand), compacted into a (k, 6)
+    array x, y, vx, vy, half, disc (1.0 for a disc of radius half, else 0.0). A disc is kept by
+    its bounding square, which holds it."""
     k_all = dyn.shape[0]
-    out = np.empty((k_all, 5))
+    out = np.empty((k_all, 6))
     m = 0
     for k in range(k_all):
         o = dyn[k]
@@ -125,23 +126,29 @@ def nearby_dynamic(px, py, reach, horizon, dyn, dyn_mode):
             out[m, 2] = o.vx
             out[m, 3] = o.vy
             out[m, 4] = h
+            out[m, 5] = 1.0 if o.disc else 0.0
             m += 1
     return out[:m]
 
 
 @njit
 def dynamic_clearance(px, py, t, dyn, cap):
-    """``min(cap, distance to the nearest square of dyn)`` (rows x, y, vx, vy, half side), each
-    centre moved by velocity * t."""
+    """``min(cap, distance to the nearest obstacle of dyn)`` (rows x, y, vx, vy, half side, disc as
+    ``nearby_dynamic`` writes them), each centre moved by velocity * t; a disc's distance is the
+    centre distance minus its radius (0 inside)."""
     best2 = cap * cap
     found = False
     for k in range(dyn.shape[0]):
         cx = dyn[k, 0] + dyn[k, 2] * t
         cy = dyn[k, 1] + dyn[k, 3] * t
         h = dyn[k, 4]
-        dx = max(cx - h - px, 0.0, px - (cx + h))
-        dy = max(cy - h - py, 0.0, py - (cy + h))
-        d2 = dx * dx + dy * dy
+        if dyn.shape[1] > 5 and dyn[k, 5] != 0.0:
+            e = max(math.hypot(px - cx, py - cy) - h, 0.0)
+            d2 = e * e
+        else:
+            dx = max(cx - h - px, 0.0, px - (cx + h))
+            dy = max(cy - h - py, 0.0, py - (cy + h))
+            d2 = dx * dx + dy * dy
         if d2 < best2:
             best2 = d2
             found = True

@@ -38,16 +38,18 @@ CANDIDATE = np.dtype([
     ("end_gap", F8), ("min_gap", F8), ("static_gap", F8), ("dynamic_gap", F8), ("first_contact", I8),
 ])
 
-#: A moving obstacle's state at one time: centre (m), velocity (m/s), half of the square's side (m).
-OBSTACLE_STATE = np.dtype([("x", F8), ("y", F8), ("vx", F8), ("vy", F8), ("half", F8)])
+#: A moving obstacle's state at one time: centre (m), velocity (m/s), half of the square's side (m);
+#: ``disc``: a round obstacle, ``half`` its radius (then ``half`` bounds it as a square does).
+OBSTACLE_STATE = np.dtype([("x", F8), ("y", F8), ("vx", F8), ("vy", F8), ("half", F8), ("disc", B1)])
 
 #: A moving obstacle's motion (SPEC §6). ``kind`` 0 linear, 1 pingpong, 2 waypoints. Its polyline
 #: is ``n_points`` rows of ``LEG`` from row ``first_leg`` (pingpong: a, b, a; looping waypoints:
 #: the points and the first again); ``total`` is the polyline's length. Linear: the start point
-#: and ``direction`` (unit), frozen after ``stop_time``.
+#: and ``direction`` (unit), frozen after ``stop_time``. ``half``: half the square's side, or the
+#: radius of a ``disc``.
 MOTION = np.dtype([
     ("kind", I8), ("speed", F8), ("dir_x", F8), ("dir_y", F8), ("stop_time", F8), ("start_time", F8),
-    ("loop", B1), ("total", F8), ("half", F8), ("first_leg", I8), ("n_points", I8),
+    ("loop", B1), ("total", F8), ("half", F8), ("first_leg", I8), ("n_points", I8), ("disc", B1),
 ])
 #: One polyline point and the length of the leg that starts there (0 for the last).
 LEG = np.dtype([("x", F8), ("y", F8), ("length", F8)])

@@ -27,7 +27,7 @@ Conventions fixed here (the Python twin is ``tests/reference_dwa.py``):
   the pose's point plus its offset turned by the pose's heading. The gap of a circle is the
   clearance of its centre minus its radius; the gap of a pose is the least over the circles.
 - Clearance of a point = distance to the nearest blocked cell square or the border (static) and
-  to the nearest dynamic square (dynamic), each capped at ``gap_cap`` + the circle's radius.
+  to the nearest moving square or disc (dynamic; a disc: centre distance minus its radius), each capped at ``gap_cap`` + the circle's radius.
   Static clearances are exact (a list of the squares near the robot) unless that list would be
   long (fine, dense maps): then each is the clearance field's lower bound at the point
   (``clearance.field_clearance``, O(1), exact at cell centres). The per-rollout minima run over
@@ -214,7 +214,21 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
     use_list = m >= 0
     near_dyn = nearby_dynamic(x, y, reach, n * dt, dyn, dyn_mode)
     use_dyn = dyn_mode != 0 and near_dyn.shape[0] > 0
-    k_dyn = near_dyn.shape[0] if use_dyn else 0
+    k_near = near_dyn.shape[0] if use_dyn else 0
+    # the squares are searched as boxes (pruned); the discs, few, are measured at every pose
+    k_dyn = 0
+    for k in range(k_near):
+        k_dyn += 1 if near_dyn[k, 5] == 0.0 else 0
+    k_disc = k_near - k_dyn
+    sq_rows = np.empty(k_dyn, np.int64)
+    disc_rows = np.empty(k_disc, np.int64)
+    a = 0
+    for k in range(k_near):
+        if near_dyn[k, 5] == 0.0:
+            sq_rows[a] = k
+            a += 1
+        else:
+            disc_rows[k - a] = k
 
     # headings per w, steps per v; the rows of the smallest and largest step bound every pose
     th_w = np.full(nw, theta)
@@ -278,6 +292,7 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
             min_b2d[c, i] = cap_c[c] * cap_c[c]
     cand = np.empty(max(m, 0), np.int64)
     box = np.empty((k_dyn, 4))  # the dynamic squares at the pose's time: x0, y0, x1, y1
+    disc = np.empty((k_disc, 3))  # the discs at the pose's time: x, y, radius
     cand_dyn = np.empty(k_dyn, np.int64)
     if want_traj:
         for i in range(nc):
@@ -313,12 +328,18 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
                 sin_h[iw] = math.sin(th_w[iw])
         if use_dyn:
             t = j * dt if dyn_mode == 2 else 0.0
-            for k in range(k_dyn):
+            for kk in range(k_dyn):
+                k = sq_rows[kk]
                 h = near_dyn[k, 4]
-                box[k, 0] = near_dyn[k, 0] + near_dyn[k, 2] * t - h
-                box[k, 1] = near_dyn[k, 1] + near_dyn[k, 3] * t - h
-                box[k, 2] = near_dyn[k, 0] + near_dyn[k, 2] * t + h
-                box[k, 3] = near_dyn[k, 1] + near_dyn[k, 3] * t + h
+                box[kk, 0] = near_dyn[k, 0] + near_dyn[k, 2] * t - h
+                box[kk, 1] = near_dyn[k, 1] + near_dyn[k, 3] * t - h
+                box[kk, 2] = near_dyn[k, 0] + near_dyn[k, 2] * t + h
+                box[kk, 3] = near_dyn[k, 1] + near_dyn[k, 3] * t + h
+            for kk in range(k_disc):
+                k = disc_rows[kk]
+                disc[kk, 0] = near_dyn[k, 0] + near_dyn[k, 2] * t
+                disc[kk, 1] = near_dyn[k, 1] + near_dyn[k, 3] * t
+                disc[kk, 2] = near_dyn[k, 4]
         for c in range(k_circ):
             if off_c[c] == 0.0:
                 pcx = px
@@ -367,6 +388,13 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
                         nearest_boxes_group(near, m, xlo, xhi, ylo, yhi, cap_s, cand, pcx, pcy, bc, k0, k1)
                     if use_dyn:
                         nearest_boxes_group(box, k_dyn, xlo, xhi, ylo, yhi, cap_d, cand_dyn, pcx, pcy, bdc, k0, k1)
+            for kk in range(k_disc):  # a disc: (centre distance - radius)^2, 0 inside
+                dcx = disc[kk, 0]
+                dcy = disc[kk, 1]
+                dr = disc[kk, 2]
+                for i in range(nc):
+                    e = max(math.hypot(pcx[i] - dcx, pcy[i] - dcy) - dr, 0.0)
+                    bdc[i] = e * e if e * e < bdc[i] else bdc[i]
             r_c = circles[c, 2]
             zr = zr_c[c]
             cap_hit = cap <= r_c

@@ -10,7 +10,7 @@ import math
 import numpy as np
 
 from ._jit import njit
-from .geometry import border_dist, point_box_dist, point_clearance, segment_box_dist
+from .geometry import border_dist, point_box_dist, point_clearance, point_segment_dist, segment_box_dist
 
 
 @njit
@@ -69,8 +69,8 @@ def obstacle_position(motions, legs, i, t):
 
 @njit
 def obstacle_states(motions, legs, t, out):
-    """``out[i]`` = centre, velocity and half side of obstacle i at time t. The velocity is the
-    forward difference over 1 ms, exact on a straight leg."""
+    """``out[i]`` = centre, velocity, half side (a disc: radius) and shape of obstacle i at time t.
+    The velocity is the forward difference over 1 ms, exact on a straight leg."""
     eps = 1e-3
     for i in range(motions.shape[0]):
         ax, ay = obstacle_position(motions, legs, i, t)
@@ -81,6 +81,7 @@ def obstacle_states(motions, legs, t, out):
         o.vx = (bx - ax) / eps
         o.vy = (by - ay) / eps
         o.half = motions[i].half
+        o.disc = motions[i].disc
 
 
 @njit
@@ -121,6 +122,29 @@ def polygon_box_dist(poly, x0, y0, x1, y1):
     if d > 0.0 and _inside_polygon(poly, 0.5 * (x0 + x1), 0.5 * (y0 + y1)):
         return 0.0
     return d
+
+
+@njit
+def polygon_point_dist(poly, px, py):
+    """Distance from the point (px, py) to a simple polygon (n, 2); 0 inside it."""
+    if _inside_polygon(poly, px, py):
+        return 0.0
+    n = poly.shape[0]
+    d = math.inf
+    for k in range(n):
+        e = point_segment_dist(px, py, poly[k, 0], poly[k, 1], poly[(k + 1) % n, 0], poly[(k + 1) % n, 1])
+        if e < d:
+            d = e
+    return d
+
+
+@njit
+def body_dist(px, py, o):
+    """Distance from the point (px, py) to the moving obstacle ``o`` (``OBSTACLE_STATE``): to its
+    square, or to its disc (centre distance minus radius); 0 inside it."""
+    if o.disc:
+        return max(0.0, math.hypot(px - o.x, py - o.y) - o.half)
+    return point_box_dist(px, py, o.x - o.half, o.y - o.half, o.x + o.half, o.y + o.half)
 
 
 @njit
@@ -166,16 +190,19 @@ def _polygon_static_gap(occ, res, ox, oy, poly, x, y, inscribed, circumscribed, 
 @njit
 def footprint_gaps(occ, res, ox, oy, radius, vertices, inscribed, x, y, theta, dyn, poly):
     """The robot's gaps at the pose (x, y, theta) (m, SPEC §1): to the static squares and the
-    border (exact up to 1 m, then saturated), and to the nearest moving square (inf when there is
-    none). A disc (``vertices`` empty): clearance minus ``radius``, negative when it overlaps. A
-    polygon: the distance from the footprint itself, 0 when it overlaps; ``poly`` is a buffer of
-    the vertices' shape."""
+    border (exact up to 1 m, then saturated), and to the nearest moving obstacle (inf when there is
+    none). A disc (``vertices`` empty): clearance minus ``radius``, negative when it overlaps (to a
+    round obstacle: centre distance minus both radii). A polygon: the distance from the footprint
+    itself, 0 when it overlaps; ``poly`` is a buffer of the vertices' shape."""
     if vertices.shape[0] == 0:
         gap_static = point_clearance(occ, res, ox, oy, x, y, radius + 1.0) - radius
         gap_dynamic = math.inf
         for k in range(dyn.shape[0]):
             o = dyn[k]
-            g = point_box_dist(x, y, o.x - o.half, o.y - o.half, o.x + o.half, o.y + o.half) - radius
+            if o.disc:
+                g = math.hypot(x - o.x, y - o.y) - o.half - radius
+            else:
+                g = point_box_dist(x, y, o.x - o.half, o.y - o.half, o.x + o.half, o.y + o.half) - radius
             if g < gap_dynamic:
                 gap_dynamic = g
         return gap_static, gap_dynamic
@@ -184,9 +211,12 @@ def footprint_gaps(occ, res, ox, oy, radius, vertices, inscribed, x, y, theta, d
     gap_dynamic = math.inf
     for k in range(dyn.shape[0]):
         o = dyn[k]
-        if point_box_dist(x, y, o.x - o.half, o.y - o.half, o.x + o.half, o.y + o.half) - radius >= gap_dynamic:
+        if body_dist(x, y, o) - radius >= gap_dynamic:
             continue
-        g = polygon_box_dist(poly, o.x - o.half, o.y - o.half, o.x + o.half, o.y + o.half)
+        if o.disc:
+            g = max(0.0, polygon_point_dist(poly, o.x, o.y) - o.half)
+        else:
+            g = polygon_box_dist(poly, o.x - o.half, o.y - o.half, o.x + o.half, o.y + o.half)
         if g < gap_dynamic:
             gap_dynamic = g
     return gap_static, gap_dynamic
