@@ -39,6 +39,7 @@ SOURCES = {
     "dt": "config.local_planner.dt", "x": "steps.x", "y": "steps.y", "theta": "steps.theta", "v": "steps.v",
     "w": "steps.w", "gap_static": "steps.gap_static", "gap_dynamic": "steps.gap_dynamic",
     "final_pose": "final_pose", "obstacles": "obstacles", "obstacle_sizes": "obstacle_sizes",
+    "obstacle_discs": "config.obstacles",
     "radius": "config.robot.radius", "d_safe": "config.robot.safety_distance", "v_max": "config.robot.v_max",
     "moving_threshold": "config.sim.moving_threshold", "target": "config.goal",
     "reference_length": "global_length", "outcome": "outcome",
@@ -56,7 +57,8 @@ class RunData:
     plugin names the fields it needs in ``requires`` and is refused on a record without them.
 
     Per step (length n): ``x``, ``y``, ``theta``, ``v``, ``w``, ``gap_static``, ``gap_dynamic``.
-    ``obstacles`` (n + 1, K, 2) and ``obstacle_sizes`` (K,) side of each square (m). The settings
+    ``obstacles`` (n + 1, K, 2) and ``obstacle_sizes`` (K,) side of each square (m; a disc: its
+    diameter), ``obstacle_discs`` (K,) which are discs (``config.obstacles``' shapes). The settings
     of the run: ``dt`` (s), ``radius``, ``d_safe`` (``robot.safety_distance``) and
     ``reference_length`` (the first optimised global path, m), ``v_max`` (m/s),
     ``moving_threshold`` (m/s), ``target`` (x, y) and ``outcome``.
@@ -73,6 +75,7 @@ class RunData:
     final_pose: tuple[float, float, float] | None = None
     obstacles: np.ndarray | None = None
     obstacle_sizes: np.ndarray | None = None
+    obstacle_discs: np.ndarray | None = None
     radius: float | None = None
     d_safe: float | None = None
     v_max: float | None = None
@@ -210,6 +213,9 @@ def _settings(config: dict[str, Any]) -> dict[str, Any]:
     if isinstance(footprint, list) and footprint and all(isinstance(p, list) and len(p) == 2 for p in footprint):
         # a polygon: the metrics that model the robot as a disc take its circumscribed one
         out["radius"] = max(math.hypot(float(p[0]), float(p[1])) for p in footprint)
+    obstacles = config.get("obstacles")
+    ok = isinstance(obstacles, list) and all(isinstance(o, dict) for o in obstacles)
+    out["obstacle_discs"] = np.array([o.get("shape") == "disc" for o in obstacles], bool) if ok else None
     goal = config.get("goal")
     ok = isinstance(goal, (list, tuple)) and len(goal) == 2 and all(_is_number(c) for c in goal)
     out["target"] = (float(goal[0]), float(goal[1])) if ok else None

@@ -2,7 +2,7 @@
 near misses and time in danger. Arrays in, numbers out.
 
 Bodies: the robot is a disc of radius r, a moving obstacle an axis-aligned square of half side h
-(SPEC §1, §6). A gap is the distance between the two bodies (<= 0: in contact).
+(SPEC §1, §6) or a disc of radius h. A gap is the distance between the two bodies (<= 0: in contact).
 """
 
 from __future__ import annotations
@@ -45,30 +45,37 @@ def _disc_interval(d: np.ndarray, u: np.ndarray, r: float):
 
 
 def time_to_collision(rel_pos: np.ndarray, rel_vel: np.ndarray, half: np.ndarray, radius: float,
-                      horizon: float = np.inf) -> np.ndarray:
+                      horizon: float = np.inf, disc: np.ndarray | None = None) -> np.ndarray:
     """Time (s) until a disc of ``radius`` touches an axis-aligned square of half side ``half``
-    when both keep their velocities: ``rel_pos`` (N, 2) is the disc's centre minus the square's,
-    ``rel_vel`` (N, 2) its velocity minus the square's. 0 when they touch now, inf when never
-    (or, with a ``horizon``, not within it: such pairs are not solved).
+    (where ``disc`` is True: a disc of radius ``half``) when both keep their velocities:
+    ``rel_pos`` (N, 2) is the robot's centre minus the obstacle's, ``rel_vel`` (N, 2) its velocity
+    minus the obstacle's. 0 when they touch now, inf when never (or, with a ``horizon``, not
+    within it: such pairs are not solved).
 
     The disc touches the square when its centre enters the square grown by ``radius`` (a rounded
     square: two rectangles and four corner discs); the first entry over the six pieces is the
-    exact time of first contact."""
+    exact time of first contact. Two discs touch when the centres come within the sum of the radii."""
     d = np.asarray(rel_pos, dtype=np.float64).reshape(-1, 2)
     u = np.asarray(rel_vel, dtype=np.float64).reshape(-1, 2)
     h = np.broadcast_to(np.asarray(half, dtype=np.float64), (len(d),))
+    round_ = np.zeros(len(d), bool) if disc is None else np.broadcast_to(np.asarray(disc, dtype=bool), (len(d),))
     ttc = np.full(len(d), np.inf)
     if np.isfinite(horizon):
         # the bodies are at least |d| - h sqrt 2 - r apart and close at most at |u|
         near = np.hypot(d[:, 0], d[:, 1]) - h * np.sqrt(2.0) - radius <= np.hypot(u[:, 0], u[:, 1]) * horizon
         if not near.all():
-            ttc[near] = time_to_collision(d[near], u[near], h[near], radius)
+            ttc[near] = time_to_collision(d[near], u[near], h[near], radius, disc=round_[near])
             return ttc
     pieces = [_box_interval(d, u, h + radius, h), _box_interval(d, u, h, h + radius)]
     for sx in (-1.0, 1.0):
         for sy in (-1.0, 1.0):
             corner = np.column_stack([sx * h, sy * h])
             pieces.append(_disc_interval(d - corner, u, radius))
+    if round_.any():
+        square = ~round_
+        pieces = [(np.where(square, a, np.inf), np.where(square, b, -np.inf)) for a, b in pieces]
+        a, b = _disc_interval(d, u, radius + h)
+        pieces.append((np.where(round_, a, np.inf), np.where(round_, b, -np.inf)))
     for t_in, t_out in pieces:
         hit = (t_in <= t_out) & (t_out >= 0)
         ttc = np.where(hit, np.minimum(ttc, np.maximum(t_in, 0.0)), ttc)

@@ -18,7 +18,15 @@ import numpy as np
 
 from .formats import Written, animation_format
 from .plot import STYLE, fit_ticks, map_axes, map_image, map_legend_handles, new_figure
-from .run import CONTACT_LABEL, Replay, contact_events, contact_marker, replan_events
+from .run import (
+    CONTACT_LABEL,
+    Replay,
+    contact_events,
+    contact_marker,
+    obstacle_discs,
+    obstacle_outline,
+    replan_events,
+)
 from .stamp import TextStamp
 
 DPI = 100.0
@@ -121,6 +129,7 @@ class _Frames:
         obs = record["obstacles"]
         self.obs = obs if obs.ndim == 3 else np.zeros((len(self.s["t"]), 0, 2))
         self.sizes = np.asarray(record["obstacle_sizes"], float)
+        self.discs = obstacle_discs(record)
         self.replans = replan_events(record)
         self.contacts = {k: contact_events(record, k) for k in ("static", "dynamic")}
         self.small, self.mono, self.big = TextStamp(8, DPI), TextStamp(9, DPI), TextStamp(12, DPI, weight="bold")
@@ -221,9 +230,9 @@ class _Frames:
             empty.add("replan")
         arts["trail"].set_data(s["x"][: k + 1], s["y"][: k + 1])
         if len(self.sizes):
-            cx, cy, half = self.obs[k, :, 0, None], self.obs[k, :, 1, None], self.sizes[:, None] / 2
-            sx, sy = np.array([-1.0, 1.0, 1.0, -1.0]), np.array([-1.0, -1.0, 1.0, 1.0])
-            arts["squares"].set_verts(np.stack([cx + sx * half, cy + sy * half], axis=-1))
+            arts["squares"].set_verts([obstacle_outline(self.obs[k, j, 0], self.obs[k, j, 1], self.sizes[j],
+                                                        j < len(self.discs) and self.discs[j])
+                                       for j in range(len(self.sizes))])
         else:
             empty.add("squares")
         if self.fp.is_disc:

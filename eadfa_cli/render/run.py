@@ -83,6 +83,24 @@ def contact_events(record: dict, kind: str) -> list[dict]:
     return [ev for ev in record["events"] if ev["kind"] == kind]
 
 
+def obstacle_discs(record: dict) -> list[bool]:
+    """Which moving obstacles of the run are discs (``config.obstacles``' shapes; the rest squares)."""
+    obstacles = record.get("config", {}).get("obstacles") or []
+    return [isinstance(o, dict) and o.get("shape") == "disc" for o in obstacles]
+
+
+def obstacle_outline(x: float, y: float, size: float, disc: bool):
+    """The outline (n, 2) of a moving obstacle centred at (x, y): a square of side ``size``, or a
+    disc of that diameter as a 32-gon."""
+    import numpy as np
+
+    if disc:
+        a = np.linspace(0.0, 2.0 * np.pi, 32, endpoint=False)
+        return np.column_stack([x + 0.5 * size * np.cos(a), y + 0.5 * size * np.sin(a)])
+    h = 0.5 * size
+    return np.array([[x - h, y - h], [x + h, y - h], [x + h, y + h], [x - h, y + h]])
+
+
 def contact_marker(kind: str) -> dict:
     """Matplotlib marker keywords of a contact: a filled X with a white edge (seen on walls too)."""
     return {"marker": "X", "ms": 11, "mfc": STYLE[f"contact_{kind}"], "mec": "white", "mew": 1.0,
@@ -102,7 +120,7 @@ def run_figure(record: dict, grid):
     the global path and every replan, the robot's track, the moving squares' tracks and where
     they ended, each contact, Start and Target; below, v(t) with the contacts and replans."""
     from matplotlib.lines import Line2D
-    from matplotlib.patches import Rectangle
+    from matplotlib.patches import Polygon, Rectangle
 
     s = record["steps"]
     fig, ax, ax2 = map_figure(grid, panel_in=2.0)
@@ -117,10 +135,12 @@ def run_figure(record: dict, grid):
     ax.plot(s["x"], s["y"], "-", color=STYLE["robot"], lw=2, label=f"robot: {record['length']:.2f} m")
     obs = record["obstacles"]
     n_obs = obs.shape[1] if obs.ndim == 3 else 0
+    discs = obstacle_discs(record)
     for j in range(n_obs):
         ax.plot(obs[:, j, 0], obs[:, j, 1], ":", color=STYLE["square"], lw=1)
-        h = record["obstacle_sizes"][j] / 2
-        ax.add_patch(Rectangle((obs[-1, j, 0] - h, obs[-1, j, 1] - h), 2 * h, 2 * h, color=STYLE["square"], alpha=0.8))
+        disc = j < len(discs) and discs[j]
+        outline = obstacle_outline(obs[-1, j, 0], obs[-1, j, 1], record["obstacle_sizes"][j], disc)
+        ax.add_patch(Polygon(outline, closed=True, color=STYLE["square"], alpha=0.8))
     counts = {}
     for kind in ("static", "dynamic"):
         evs = contact_events(record, kind)

@@ -7,16 +7,17 @@ space (the cells where its inscribed disc fits, A*'s configuration space) stays 
 region. Start and goal are drawn where the robot fits with 0.1 m to spare, at least
 ``min_distance`` apart in a straight line.
 
-Then ``obstacles_min``..``obstacles_max`` squares of side ``obstacle_size`` are placed against the
-global path the robot will plan (``movers.py``: crossers, oncoming shuttles, stoppers, random
-walkers; ``kinds`` says which, taken in a shuffled cycle so that a scene with as many squares as
-kinds has one of each). Crossers and stoppers are timed from the path: the robot is expected at
+Then ``obstacles_min``..``obstacles_max`` squares of side ``obstacle_size`` (or discs of that
+diameter, as ``shapes`` says) are placed against the global path the robot will plan
+(``movers.py``: crossers, oncoming shuttles, stoppers, random walkers; ``kinds`` says which,
+taken in a shuffled cycle so that a scene with as many squares as kinds has one of each). Crossers and stoppers are timed from the path: the robot is expected at
 arc length s at ``s / u + u / (2 a_v)`` with ``u = robot_speed`` (unset: ``robot_fraction`` of the
 robot's ``v_max``). A square never touches a wall on its way and keeps ``clear_radius`` from start
 and goal. The scene is kept when it is passable in principle: with every square that stands
 still somewhere (a stopper parked, a square waiting to start) blocked there, and an oncoming
 shuttle blocked in turn at every half cell of its lane, A* still finds a path for the robot on a
-map refined to ``check_resolution`` (the squares blocked on the fine cells they overlap).
+map refined to ``check_resolution`` (the squares blocked on the fine cells they overlap). A disc
+lies inside the square of its diameter, so every check made for the square holds for it.
 """
 
 from __future__ import annotations
@@ -49,7 +50,10 @@ class Params(BaseModel):
     obstacles_max: int = Field(6, ge=0, le=50, description="moving squares per scene, at most")
     kinds: list[Kind] = Field(default_factory=lambda: ["crosser", "oncoming", "stopper", "walker"], min_length=1,
                               description="the kinds of moving square: crosser | oncoming | stopper | walker")
-    obstacle_size: float = Field(0.8, gt=0.0, description="m, the side of a moving square")
+    obstacle_size: float = Field(0.8, gt=0.0, description="m, the side of a moving square (a disc: its diameter)")
+    shapes: list[Literal["square", "disc"]] = Field(default_factory=lambda: ["square"], min_length=1,
+                                                    description="the shapes of the moving obstacles, each drawn "
+                                                                "from this list: square | disc (pedestrian-like)")
     speed_min: float = Field(0.2, gt=0.0, description="m/s, a moving square's lowest speed")
     speed_max: float = Field(0.5, gt=0.0, description="m/s, a moving square's highest speed")
     robot_speed: float | None = Field(None, gt=0.0, description="m/s, the cruise speed the squares are timed for "
@@ -150,7 +154,7 @@ def passable(scn, grid: Grid, start, goal, movers, check_resolution: float) -> b
     from .lanes import blocked_with
 
     factor = max(1, int(math.ceil(grid.res / check_resolution - 1e-9)))
-    half = {id(m): 0.5 * m.table["size"] for m in movers}
+    half = {id(m): m.table["radius"] if "radius" in m.table else 0.5 * m.table["size"] for m in movers}
     resting = [(x, y, half[id(m)]) for m in movers for x, y in m.rests]
     cases = [resting] + [resting + [(x, y, half[id(m)])] for m in movers for x, y in m.passes]
     for squares in cases:
@@ -175,6 +179,11 @@ def _movers(scn, grid: Grid, route, p: Params, rng, start, goal):
         for _ in range(30):
             m = BUILDERS[kind](pl, rng, f"{kind}-{j + 1}")
             if m is not None:
+                shape = p.shapes[0] if len(p.shapes) == 1 else p.shapes[int(rng.integers(len(p.shapes)))]
+                if shape == "disc":
+                    # a disc of the square's diameter: it lies inside the square every check was made for
+                    m.table = {**{k: v for k, v in m.table.items() if k != "size"}, "shape": "disc",
+                               "radius": 0.5 * p.obstacle_size}
                 movers.append(m)
                 break
         else:
@@ -221,8 +230,9 @@ def generate(scn, p: Params, seed: int, grid: Grid | None = None) -> Scene:
         edge = 1 if p.border else 0
         inner = (occ.shape[0] - 2 * edge) ** 2
         kinds = [m.table["name"].rsplit("-", 1)[0] for m in movers]
+        discs = sum(1 for m in movers if m.table.get("shape") == "disc")
         info = {"blocks": kept, "covered": float(occ[edge:occ.shape[0] - edge, edge:occ.shape[1] - edge].sum()) / inner,
-                "obstacles": len(movers), "kinds": {k: kinds.count(k) for k in p.kinds if k in kinds},
+                "obstacles": len(movers), "kinds": {k: kinds.count(k) for k in p.kinds if k in kinds}, "discs": discs,
                 "draws": attempt, "reference_length": float(result.stages[0].stats.length),
                 "path_length": float(result.final.stats.length), "timed_speed": speed}
         return Scene(grid=g, start=start, goal=goal, obstacles=[m.table for m in movers], info=info)

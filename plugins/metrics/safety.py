@@ -60,7 +60,7 @@ class Safety(Metric):
 
 
 def ttc_per_step(run: RunData, horizon: float = np.inf) -> np.ndarray:
-    """(n, K) time-to-collision of the robot with each moving square from each step's start:
+    """(n, K) time-to-collision of the robot with each moving square or disc from each step's start:
     the robot's pose and command, the square's centre and its velocity over the step (inf
     beyond ``horizon``)."""
     n, k = run.n, run.obstacles.shape[1]
@@ -70,5 +70,6 @@ def ttc_per_step(run: RunData, horizon: float = np.inf) -> np.ndarray:
     rel_pos = np.column_stack([run.x, run.y])[:, None, :] - run.obstacles[:-1]
     rel_vel = robot_vel[:, None, :] - run.obstacle_velocities
     half = np.broadcast_to(0.5 * run.obstacle_sizes, (n, k))
+    discs = run.obstacle_discs if run.obstacle_discs is not None and len(run.obstacle_discs) == k else np.zeros(k, bool)
     return sf.time_to_collision(rel_pos.reshape(-1, 2), rel_vel.reshape(-1, 2), half.reshape(-1),
-                                run.radius, horizon).reshape(n, k)
+                                run.radius, horizon, np.broadcast_to(discs, (n, k)).reshape(-1)).reshape(n, k)
