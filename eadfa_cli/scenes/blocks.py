@@ -4,8 +4,8 @@ The map is ``size`` x ``size`` metres at ``resolution``, walled by its border (`
 Rectangular blocks ``block_min``..``block_max`` metres a side are dropped at random until they
 cover ``density`` of the cells inside the border; a block is kept only when the robot's free
 space (the cells where its inscribed disc fits, A*'s configuration space) stays one 4-connected
-region. Start and goal are drawn where the robot fits with 0.1 m to spare, at least
-``min_distance`` apart in a straight line.
+region. Start and goal are cell centres where the robot fits with ``clearance_margin`` to spare,
+at least ``min_distance`` apart in a straight line.
 
 Then ``obstacles_min``..``obstacles_max`` squares of side ``obstacle_size`` (or discs of that
 diameter, as ``shapes`` says) are placed against the global path the robot will plan
@@ -46,6 +46,8 @@ class Params(BaseModel):
     block_max: float = Field(4.0, gt=0.0, description="m, a block's longest side")
     border: bool = Field(True, description="a wall one cell thick round the map")
     min_distance: float = Field(20.0, ge=0.0, description="m, straight line from start to goal, at least")
+    clearance_margin: float = Field(0.1, ge=0.0, description="m, clearance beyond the robot's inscribed radius at "
+                                                             "start and goal")
     obstacles_min: int = Field(2, ge=0, le=50, description="moving squares per scene, at least")
     obstacles_max: int = Field(6, ge=0, le=50, description="moving squares per scene, at most")
     kinds: list[Kind] = Field(default_factory=lambda: ["crosser", "oncoming", "stopper", "walker"], min_length=1,
@@ -134,8 +136,9 @@ def draw_map(p: Params, rng: np.random.Generator, inscribed: float) -> tuple[np.
 
 
 def _ends(grid: Grid, field: np.ndarray, p: Params, rng, inscribed: float):
-    """A start and a goal where the robot fits with 0.1 m to spare, ``min_distance`` apart (or None)."""
-    rows, cols = np.nonzero(field >= inscribed + 0.1)
+    """A start and a goal where the robot fits with ``clearance_margin`` to spare, ``min_distance``
+    apart (or None)."""
+    rows, cols = np.nonzero(field >= inscribed + p.clearance_margin)
     if len(rows) < 2:
         return None
     xs, ys = (cols + 0.5) * grid.res + grid.origin[0], (rows + 0.5) * grid.res + grid.origin[1]
