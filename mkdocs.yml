@@ -23,6 +23,7 @@ nav:
   - How-to guides:
       - Your own map and robot: maps-and-robots.md
       - Generated scenes: scenes.md
+      - Dynamic scenes and discs: dynamic-scenes.md
       - Moving AI benchmarks: movingai.md
       - Sweeps, reports and Dask: sweeps.md
       - Reproducing the paper: reproduce.md
