@@ -91,3 +91,27 @@ def test_a_disc_obstacle_in_a_scenario():
         ObstacleConfig(kind="pingpong", radius=0.3, points=[(1.0, 1.0), (3.0, 1.0)], speed=0.5)
     with pytest.raises(ValueError, match="diameter"):
         ObstacleConfig(kind="pingpong", shape="disc", radius=0.3, size=0.8, points=[(1.0, 1.0), (3.0, 1.0)], speed=0.5)
+
+
+def test_a_run_counts_a_contact_with_a_disc_where_its_round_edge_is(tmp_path):
+    from eadfa_cli.sim import simulate
+    from eadfa_cli.world import load_world
+
+    # dwa sees only the static map: it drives the line y = 2.5 toward a standing obstacle 0.6 m off
+    # the line, at (5, 3.1). A disc of radius 0.3 is touched (centres 0.7 m apart) from x =
+    # 5 - sqrt(0.7^2 - 0.6^2) = 4.639; the square of side 0.6 there from x = 4.7 - sqrt(0.4^2 -
+    # 0.3^2) = 4.435 (its corner (4.7, 2.8)). Each contact is seen at the first step past that point.
+    (tmp_path / "m.txt").write_text("..........\n" * 5)
+    body = {"disc": 'shape = "disc"\nradius = 0.3\n', "square": "size = 0.6\n"}
+    for shape, touch in (("disc", 5.0 - math.sqrt(0.7**2 - 0.6**2)), ("square", 4.7 - math.sqrt(0.4**2 - 0.3**2))):
+        (tmp_path / f"{shape}.toml").write_text(
+            f'name = "{shape}"\nstart = [1.5, 2.5]\ngoal = [8.5, 2.5]\nplanner = "dwa"\n[map]\nfile = "m.txt"\n'
+            f'[sim]\nmax_time = 30.0\n[[obstacles]]\nkind = "linear"\n{body[shape]}start = [5.0, 3.1]\n'
+            'velocity = [0.0, 0.0]\n')
+        scn, _, grid = load_world(str(tmp_path / f"{shape}.toml"))
+        run = simulate(scn, grid)
+        contacts = [e for e in run.events if e["kind"] == "dynamic"]
+        assert run.metrics.collisions.dynamic == 1 and len(contacts) == 1
+        assert touch <= contacts[0]["x"] < touch + 0.081  # one step at 0.8 m/s
+        assert run.metrics.min_gap == pytest.approx(0.6 - 0.3 - 0.4, abs=0.01)  # straight below it
+        assert run.metrics.values["ttc_min"] == 0.0
