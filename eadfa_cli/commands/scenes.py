@@ -5,6 +5,9 @@ Examples:
   # 100 clutter fields for a Jackal
   eadfa scenes generate --kind clutter --count 100 --out suite/ --robot jackal
 
+  # 200 block worlds, moving squares and discs timed against the path
+  eadfa scenes generate --kind blocks --count 200 --seed 2000 --out blocks/ --set 'scene.params.shapes=["square","disc"]'
+
   # 50 start/goal pairs on your own map
   eadfa scenes generate --kind pairs --map office.yaml --count 50 --out office-pairs/
 
@@ -28,7 +31,7 @@ KINDS = ("clutter", "pairs", "blocks")
 
 def generate(
     kind: Annotated[str | None, typer.Option(metavar="KIND", help=f"The generator: {' | '.join(KINDS)} "
-                                                                  "(docs/scenes.md).")] = None,
+                                                                  "(docs/scenes.md, docs/dynamic-scenes.md).")] = None,
     out: Annotated[str | None, typer.Option(metavar="DIR", help="Folder to write the suite to (created; must "
                                                                 "not hold a suite yet).")] = None,
     count: Annotated[int, typer.Option(min=1, max=100_000, metavar="N", help="Scenes to write.")] = 10,
