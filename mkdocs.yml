@@ -11,6 +11,7 @@ theme:
 markdown_extensions:
   - tables
   - admonition
+  - attr_list
   - toc:
       permalink: true
   - pymdownx.highlight
