@@ -109,15 +109,15 @@ def squares_clearance(sq, px, py, best):
 @njit
 def nearby_dynamic(px, py, reach, horizon, dyn, dyn_mode):
     """The moving squares of ``dyn`` (``layouts.OBSTACLE_STATE``) that can come within ``reach``
-    of (px, py) over ``horizon`` seconds (mode 2; mode 1: as they stand), compacted into a (k, 5)
-    array x, y, vx, vy, half."""
+    of (px, py) over ``horizon`` seconds (mode 2, each half side growing by ``grow`` per second;
+    mode 1: as they stand), compacted into a (k, 6) array x, y, vx, vy, half, grow."""
     k_all = dyn.shape[0]
-    out = np.empty((k_all, 5))
+    out = np.empty((k_all, 6))
     m = 0
     for k in range(k_all):
         o = dyn[k]
         h = o.half
-        travel = math.hypot(o.vx, o.vy) * horizon if dyn_mode == 2 else 0.0
+        travel = (math.hypot(o.vx, o.vy) + 1.4142135623730951 * o.grow) * horizon if dyn_mode == 2 else 0.0
         d = point_box_dist(px, py, o.x - h, o.y - h, o.x + h, o.y + h)
         if d <= reach + travel * (1.0 + 1e-9) + 1e-9:
             out[m, 0] = o.x
@@ -125,6 +125,7 @@ def nearby_dynamic(px, py, reach, horizon, dyn, dyn_mode):
             out[m, 2] = o.vx
             out[m, 3] = o.vy
             out[m, 4] = h
+            out[m, 5] = o.grow if dyn_mode == 2 else 0.0
             m += 1
     return out[:m]
 

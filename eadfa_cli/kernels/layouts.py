@@ -38,8 +38,10 @@ CANDIDATE = np.dtype([
     ("end_gap", F8), ("min_gap", F8), ("static_gap", F8), ("dynamic_gap", F8), ("first_contact", I8),
 ])
 
-#: A moving obstacle's state at one time: centre (m), velocity (m/s), half of the square's side (m).
-OBSTACLE_STATE = np.dtype([("x", F8), ("y", F8), ("vx", F8), ("vy", F8), ("half", F8)])
+#: A moving obstacle's state at one time: centre (m), velocity (m/s), half of the square's side (m),
+#: and ``grow`` (m/s): how fast the half side grows with the rollout time in a prediction (a
+#: predictor's uncertainty; 0 for the obstacle as it is).
+OBSTACLE_STATE = np.dtype([("x", F8), ("y", F8), ("vx", F8), ("vy", F8), ("half", F8), ("grow", F8)])
 
 #: A moving obstacle's motion (SPEC §6). ``kind`` 0 linear, 1 pingpong, 2 waypoints. Its polyline
 #: is ``n_points`` rows of ``LEG`` from row ``first_leg`` (pingpong: a, b, a; looping waypoints:

@@ -137,7 +137,7 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
     (k, 3) the footprint's cover circles x, y, r in the robot frame; state in m, m, rad, m/s,
     rad/s; ``dyn`` the moving squares (``layouts.OBSTACLE_STATE``, may be empty) at the current
     time; ``dyn_mode`` 0 = ignore them, 1 = at their current centres for every pose,
-    2 = predictive (centre + velocity * t_j at pose j). ``want_traj``: also fill the
+    2 = predictive (centre + velocity * t_j at pose j, the half side + grow * t_j). ``want_traj``: also fill the
     trajectories (of the robot's origin); otherwise ``traj`` has 0 rows.
 
     Returns ``(cands, traj)``: ``cands`` one ``layouts.CANDIDATE`` per (v, w) (order: v outer, w
@@ -314,7 +314,7 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
         if use_dyn:
             t = j * dt if dyn_mode == 2 else 0.0
             for k in range(k_dyn):
-                h = near_dyn[k, 4]
+                h = near_dyn[k, 4] + near_dyn[k, 5] * t  # a predictor's uncertainty grows the square
                 box[k, 0] = near_dyn[k, 0] + near_dyn[k, 2] * t - h
                 box[k, 1] = near_dyn[k, 1] + near_dyn[k, 3] * t - h
                 box[k, 2] = near_dyn[k, 0] + near_dyn[k, 2] * t + h
