@@ -61,7 +61,8 @@ class RobotConfig(_Model):
     cover_circles: int = Field(0, ge=0, le=8, description="circles the rollouts check a polygon footprint with "
                                                           "(0: chosen from its shape)")
     safety_distance: float = Field(0.75, gt=0, description="m; d_safe of the paper (Table 6)")
-    v_min: float = Field(0.0, ge=0, description="m/s; the lowest linear speed")
+    v_min: float = Field(0.0, ge=-100.0, description="m/s; the lowest linear speed (< 0: the robot can reverse, "
+                                                     "down to -v_max)")
     v_max: float = Field(0.8, gt=0, description="m/s; the highest linear speed (paper Table 6)")
     w_max_deg: float = Field(40.0, gt=0, le=720, description="deg/s; the highest turn rate, either way")
     a_v: float = Field(0.2, gt=0, description="m/s^2; linear acceleration limit")
@@ -71,6 +72,8 @@ class RobotConfig(_Model):
     def _speeds(self):
         if self.v_min > self.v_max:
             raise ValueError(f"v_min {self.v_min} exceeds v_max {self.v_max}")
+        if self.v_min < -self.v_max:
+            raise ValueError(f"v_min {self.v_min} is below -v_max {-self.v_max}")
         return self
 
     @field_validator("model")
@@ -123,6 +126,13 @@ class LocalPlannerConfig(_Model):
         "both", description="with dynamic_obstacles = predictive: both (a square blocks at its predicted and at "
                             "its present footprint: it may stop or turn round) | velocity (the constant-velocity "
                             "prediction only)")
+    predictor: str | None = Field(None, description="the predictor plugin that foresees the moving obstacles: none | "
+                                                    "current | constant-velocity | constant-velocity-growing, or an "
+                                                    "installed one (`eadfa plugins --kind predictor`); unset: the one "
+                                                    "dynamic_obstacles names (ignore = none, current = current, "
+                                                    "predictive = constant-velocity)")
+    predictor_params: dict[str, Any] = Field(default_factory=dict, description="parameters of that plugin (`eadfa "
+                                                                               "plugins --kind predictor`)")
     guidance: Literal["path", "target"] = Field(
         "path", description="path: local goals along the transition points of the global path | target: the "
                             "Target only")
@@ -201,6 +211,12 @@ class SimConfig(_Model):
                                                                            "+-this (0: off)")
     sensing_noise: float = Field(0.0, ge=0, description="m; std of a Gaussian error on the moving obstacles' centres "
                                                         "as the local planner reads them, every step")
+    motion_interval: float = Field(2.0, gt=0, le=60.0, description="s; the obstacles' true motion is perturbed "
+                                                                  "(motion_stop, motion_speed) in intervals this long")
+    motion_stop: float = Field(0.0, ge=0, le=1, description="probability that an obstacle stands still for an "
+                                                            "interval, unknown to the predictor (0: off)")
+    motion_speed: float = Field(0.0, ge=0, lt=1, description="fraction; an obstacle's speed over an interval is "
+                                                             "scaled by 1 +- this, drawn per interval (0: off)")
 
 
 class ObstacleConfig(_Model):
@@ -260,6 +276,29 @@ class SceneConfig(_Model):
     params: dict[str, Any] = Field(default_factory=dict, description="the generator's parameters (docs/scenes.md)")
 
 
+# --- recovery behaviours (docs/recovery-and-predictors.md) ---
+class RecoveryConfig(_Model):
+    behaviours: list[str] = Field(default_factory=list,
+                                  description="recovery plugins tried in this order once the robot is stuck or "
+                                              "oscillates (`eadfa plugins --kind recovery`); [] = off")
+    params: dict[str, dict[str, Any]] = Field(default_factory=dict,
+                                              description="behaviour -> its parameters (`eadfa plugins --kind "
+                                                          "recovery`)")
+    stuck_time: float = Field(5.0, gt=0, le=600, description="s; stuck: moved less than stuck_dist in this long "
+                                                             "while not reached (also what a 'stuck' event reports)")
+    stuck_dist: float = Field(0.1, gt=0, description="m; see stuck_time")
+    oscillation_flips: int = Field(6, ge=2, description="oscillating: the turn rate changed sign this often within "
+                                                        "oscillation_time ...")
+    oscillation_time: float = Field(6.0, gt=0, description="s; ... while the robot moved less than oscillation_dist")
+    oscillation_dist: float = Field(0.3, gt=0, description="m; see oscillation_time")
+    margin: float = Field(0.05, ge=0, description="m; a behaviour's motion must keep this gap to walls and moving "
+                                                  "obstacles, checked over check_time")
+    check_time: float = Field(1.0, gt=0, le=10, description="s; each recovery command is rolled out this long (then "
+                                                            "held) against walls and predicted squares before it is "
+                                                            "sent")
+    cooldown: float = Field(3.0, ge=0, description="s; after a recovery ends, detection waits this long")
+
+
 class PluginsConfig(_Model):
     modules: list[str] = Field(default_factory=list, description="extra modules to import for plugins")
 
@@ -284,6 +323,8 @@ class Scenario(_Model):
                                                                               "[[obstacles]] tables")
     scene: SceneConfig | None = Field(None, description="a generated scene: the map, start, goal (and obstacles) "
                                                         "come from a seeded generator")
+    recovery: RecoveryConfig = Field(default_factory=RecoveryConfig, description="recovery behaviours for a stuck "
+                                                                                  "robot (off by default)")
     plugins: PluginsConfig = Field(default_factory=PluginsConfig, description="where plugins come from")
     metrics: dict[str, dict[str, Any]] = Field(default_factory=dict,
                                                description="metric plugin -> its parameters (docs/metrics.md)")

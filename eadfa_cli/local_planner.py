@@ -24,8 +24,8 @@ from .kernels.layouts import REASONS, SAFETY_FORMS, SCORING, TERM_KINDS, WINDOW,
 from .plugin_api import Candidates, StepContext
 from .types import Grid
 
-#: ``local_planner.dynamic_obstacles`` -> the rollout kernel's obstacle mode
-DYN_MODES = {"ignore": 0, "current": 1, "predictive": 2}
+#: ``local_planner.dynamic_obstacles`` -> the predictor plugin it stands for (when ``predictor`` is unset)
+DYN_PREDICTORS = {"ignore": "none", "current": "current", "predictive": "constant-velocity"}
 #: Row runs of blocked cells near the robot past which the rollouts read the clearance field (a
 #: lower bound, up to sqrt(2) cells loose) instead of the exact list: only very dense, fine maps
 MAX_SQUARES = 4096
@@ -70,6 +70,15 @@ def _plugin(kind, name, params, key):
     except ValidationError as exc:
         e = exc.errors()[0]
         raise ConfigError(f"{key} params.{'.'.join(map(str, e['loc']))}: {e['msg']}") from None
+
+
+def predictor_of(cfg: LocalPlannerConfig):
+    """The configured predictor plugin: ``local_planner.predictor``, else the one
+    ``dynamic_obstacles`` names (predictive: ``present`` from ``predictive_footprints``)."""
+    if cfg.predictor is not None:
+        return _plugin("predictor", cfg.predictor, cfg.predictor_params, "local_planner.predictor")
+    params = {"present": cfg.predictive_footprints == "both"} if cfg.dynamic_obstacles == "predictive" else None
+    return _plugin("predictor", DYN_PREDICTORS[cfg.dynamic_obstacles], params, "local_planner.dynamic_obstacles")
 
 
 def candidates_view(cands: np.ndarray) -> Candidates:
@@ -129,11 +138,12 @@ class LocalPlanner:
                            turn_speed=cfg.turn_speed, rho_per_candidate=cfg.rho_mode == "per-candidate",
                            least_bad_fallback=cfg.dynamic_obstacles == "predictive",
                            reach=robot.v_max * cfg.predict_time)
-        self.dyn_mode = DYN_MODES[cfg.dynamic_obstacles]
-        # predictive = the constant-velocity prediction AND the square where it stands now
-        # (``predictive_footprints = "both"``, ours): a prediction sees a square that moves away
-        # as gone, though a scripted square may turn round or stop (docs/design/local-planner.md)
-        self.both_footprints = self.dyn_mode == 2 and cfg.predictive_footprints == "both"
+        self.predictor = predictor_of(cfg)
+        self.dyn_mode = int(self.predictor.mode)
+        # a prediction AND the square where it stands now (``present``; predictive_footprints =
+        # "both", ours): a prediction sees a square that moves away as gone, though a scripted
+        # square may turn round or stop (docs/design/local-planner.md)
+        self.both_footprints = self.dyn_mode == 2 and bool(self.predictor.present)
         self.map_args = (grid.occ, float(grid.res), float(grid.origin[0]), float(grid.origin[1]))
         self._ctx_base = (cfg.safety_form, self.d_sat, self.footprint.inscribed)
 
@@ -148,12 +158,15 @@ class LocalPlanner:
         offset = self.footprint.inscribed + 0.5 * self.grid.res if cfg.saturation_reference == "cell-centre" else 0.0
         return max(0.0, cfg.k_sat * robot.safety_distance - offset)
 
-    def rollouts(self, state, dyn, want_traj: bool = False):
+    def rollouts(self, state, dyn, want_traj: bool = False, window: np.ndarray | None = None):
         """``(cands, traj)`` of the window at ``state`` = (x, y, theta, v, w) among the squares
-        ``dyn`` (``layouts.OBSTACLE_STATE``), seen as ``local_planner.dynamic_obstacles`` says."""
+        ``dyn`` (``layouts.OBSTACLE_STATE``), seen as the predictor plugin foresees them;
+        ``window`` (``layouts.WINDOW``): another window than the planner's (a recovery's check)."""
         x, y, th, v, w = state
         occ, res, ox, oy = self.map_args
-        args = (occ, self.field, res, ox, oy, self.window, self.circles, x, y, th, v, w, dyn)
+        dyn = self.predictor.states(dyn)
+        window = self.window if window is None else window
+        args = (occ, self.field, res, ox, oy, window, self.circles, x, y, th, v, w, dyn)
         cands, traj = self._rollout(*args, self.dyn_mode, want_traj)
         if self.both_footprints and len(dyn):
             present, _ = self._rollout(*args, 1, False)

@@ -26,12 +26,15 @@ from .kernels.layouts import LEG, MOTION, MOTION_KINDS, OBSTACLE_STATE
 class MovingObstacles:
     """The run's moving obstacles: their motions as the kernels read them, with names and sizes.
 
-    ``motions`` (K,) ``layouts.MOTION``; ``legs`` ``layouts.LEG`` rows, the polylines.
+    ``motions`` (K,) ``layouts.MOTION``; ``legs`` ``layouts.LEG`` rows, the polylines; ``warp``
+    (K, m, 2) or None: each obstacle's perturbed clock (``sim/perturb.py``, ``kernels.world``),
+    stops and speed changes that a predictor does not know about.
     """
 
     motions: np.ndarray
     legs: np.ndarray
     names: tuple[str, ...]
+    warp: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.motions)
@@ -43,24 +46,31 @@ class MovingObstacles:
 
     def states(self, t: float, out: np.ndarray | None = None) -> np.ndarray:
         """Every obstacle's centre, velocity and half side at time t (``layouts.OBSTACLE_STATE``)."""
-        from .kernels.world import obstacle_states
+        from .kernels.world import obstacle_states, warped_states
 
         out = np.zeros(len(self), OBSTACLE_STATE) if out is None else out
-        obstacle_states(self.motions, self.legs, float(t), out)
+        if self.warp is None:
+            obstacle_states(self.motions, self.legs, float(t), out)
+        else:
+            warped_states(self.motions, self.legs, self.warp, float(t), out)
         return out
 
     def position(self, i: int, t: float) -> tuple[float, float]:
         """Centre of obstacle i at time t (m)."""
-        from .kernels.world import obstacle_position
+        from .kernels.world import obstacle_clock, obstacle_position
 
-        x, y = obstacle_position(self.motions, self.legs, int(i), float(t))
+        tau = float(t) if self.warp is None else obstacle_clock(self.warp, int(i), float(t))
+        x, y = obstacle_position(self.motions, self.legs, int(i), tau)
         return float(x), float(y)
 
     def track(self, times: np.ndarray) -> np.ndarray:
         """Centres at each of ``times``: (len(times), K, 2)."""
-        from .kernels.world import obstacle_track
+        from .kernels.world import obstacle_track, warped_track
 
-        return obstacle_track(self.motions, self.legs, np.ascontiguousarray(times, dtype=np.float64))
+        times = np.ascontiguousarray(times, dtype=np.float64)
+        if self.warp is None:
+            return obstacle_track(self.motions, self.legs, times)
+        return warped_track(self.motions, self.legs, self.warp, times)
 
 
 def _polyline(kind: str, pts: np.ndarray, loop: bool) -> np.ndarray:

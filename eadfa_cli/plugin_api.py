@@ -5,8 +5,9 @@ its parameters as a pydantic model ``Params`` (defaults, units in ``json_schema_
 validates a config's ``params`` table against it and passes the instance to ``__init__``.
 
 Kinds in this release: ``optimizer``, ``evaluator`` (a term of the DWA objective),
-``weighting`` (the safety weight) and ``metric`` (numbers computed from a finished run's
-record); their base classes below say what each must do.
+``weighting`` (the safety weight), ``metric`` (numbers computed from a finished run's record),
+``predictor`` (how the rollouts foresee the moving obstacles) and ``recovery`` (what a stuck
+robot does); their base classes below say what each must do.
 """
 
 from __future__ import annotations
@@ -216,4 +217,49 @@ class Metric(Plugin):
     requires: ClassVar[tuple[str, ...]] = ()
 
     def compute(self, run: RunData) -> dict[str, float | int | None]:  # pragma: no cover
+        raise NotImplementedError
+
+
+class Predictor(Plugin):
+    """Base of ``predictor`` plugins: how the control step's rollouts foresee the moving squares.
+
+    The rollout kernel moves every square it is given, at pose j (time t_j), in one of three ways,
+    ``mode``: 0 not at all (the squares are ignored), 1 where it stands now, 2 at constant
+    velocity (centre + velocity * t_j), its half side grown by its ``grow`` field * t_j.
+    ``present``: with mode 2, a square also blocks where it stands now (the union of both
+    footprints). ``states(dyn)`` returns the squares (``layouts.OBSTACLE_STATE``, as sensed at
+    this step) the kernel should extrapolate: the built-ins return them as they are or with
+    ``grow`` set; a plugin may change velocities or sizes (a copy: never write into ``dyn``).
+    What the squares really do is the simulation's business (``obstacles.py``, ``sim.motion_*``).
+    """
+
+    plugin_kind: ClassVar[str] = "predictor"
+    mode: ClassVar[int] = 1
+    present: bool = False
+
+    def states(self, dyn: np.ndarray) -> np.ndarray:
+        return dyn
+
+
+class Recovery(Plugin):
+    """Base of ``recovery`` plugins: one behaviour a stuck or oscillating robot tries
+    (``[recovery] behaviours``, in order; ``sim/recovery.py`` detects and runs them).
+
+    ``start(ctx) -> bool``: begin now (set up what the behaviour needs) or decline (False: it
+    does not apply here, e.g. backing up with ``robot.v_min >= 0``); the next one in the list is
+    asked instead. ``command(ctx) -> (v, w) | None``: the wanted command for this control step,
+    or None when the behaviour is done. The core clips it to the dynamic window and rolls it out
+    for ``[recovery] check_time`` against the walls and the predicted squares with the control
+    step's own rollout kernel; a command that would come closer than ``margin`` (or than the
+    robot already is) to either, or touch, is not sent and ends the behaviour ("refused").
+    ``ctx`` is a ``sim.recovery.RecoveryContext``: the state, the local goal, the sensed squares,
+    ``free_heading()``, ``approaching()``, ``rollouts()`` and ``replan()``.
+    """
+
+    plugin_kind: ClassVar[str] = "recovery"
+
+    def start(self, ctx) -> bool:  # pragma: no cover
+        raise NotImplementedError
+
+    def command(self, ctx) -> tuple[float, float] | None:  # pragma: no cover
         raise NotImplementedError

@@ -15,7 +15,7 @@ from collections.abc import Callable, Iterable
 from .errors import PluginError
 
 ENTRY_POINT_GROUP = "eadfa.plugins"
-KINDS = ("optimizer", "evaluator", "weighting", "metric")
+KINDS = ("optimizer", "evaluator", "weighting", "metric", "predictor", "recovery")
 
 _REGISTRY: dict[str, dict[str, type]] = {k: {} for k in KINDS}
 _discovered = False

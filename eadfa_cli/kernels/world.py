@@ -227,3 +227,61 @@ def obstacle_track(motions, legs, times):
         for i in range(k):
             out[j, i, 0], out[j, i, 1] = obstacle_position(motions, legs, i, times[j])
     return out
+
+
+# --- perturbed true motion (``sim.motion_stop`` / ``sim.motion_speed``, ``sim/perturb.py``) ---
+# ``warp`` (K, m, 2): per obstacle, breakpoints (t, tau) of a piecewise-linear clock at an even
+# spacing, rising from (0, 0); obstacle i is at time t where its unperturbed motion is at tau(t).
+# A flat piece is a stop, a steeper or shallower one a faster or slower spell; past the last
+# breakpoint the clock runs at rate 1.
+
+@njit
+def obstacle_clock(warp, i, t):
+    """tau of obstacle ``i`` at time ``t`` (s) under ``warp``."""
+    m = warp.shape[1]
+    if t <= 0.0:
+        return t
+    last_t = warp[i, m - 1, 0]
+    if t >= last_t:
+        return warp[i, m - 1, 1] + (t - last_t)
+    step = warp[i, 1, 0] - warp[i, 0, 0]
+    j = min(int(math.floor(t / step)), m - 2)
+    t0 = warp[i, j, 0]
+    return warp[i, j, 1] + (t - t0) * (warp[i, j + 1, 1] - warp[i, j, 1]) / step
+
+
+@njit
+def warped_states(motions, legs, warp, t, out):
+    """``obstacle_states`` under ``warp``: the velocity is the forward difference over 1 ms of the
+    warped motion (0 during a stop)."""
+    eps = 1e-3
+    for i in range(motions.shape[0]):
+        ax, ay = obstacle_position(motions, legs, i, obstacle_clock(warp, i, t))
+        bx, by = obstacle_position(motions, legs, i, obstacle_clock(warp, i, t + eps))
+        o = out[i]
+        o.x = ax
+        o.y = ay
+        o.vx = (bx - ax) / eps
+        o.vy = (by - ay) / eps
+        o.half = motions[i].half
+
+
+@njit
+def advance_warped(occ, res, ox, oy, radius, vertices, inscribed, x, y, theta, v, w, dt, motions, legs, warp, t_next,
+                   dyn, near_radius, poly):
+    """``advance`` with the obstacles' motion under ``warp``."""
+    x, y, theta = move(x, y, theta, v, w, dt)
+    warped_states(motions, legs, warp, t_next, dyn)
+    gap_static, gap_dynamic = footprint_gaps(occ, res, ox, oy, radius, vertices, inscribed, x, y, theta, dyn, poly)
+    return x, y, theta, gap_static, gap_dynamic, obstacle_near(dyn, x, y, near_radius)
+
+
+@njit
+def warped_track(motions, legs, warp, times):
+    """``obstacle_track`` under ``warp``."""
+    k = motions.shape[0]
+    out = np.empty((times.shape[0], k, 2))
+    for j in range(times.shape[0]):
+        for i in range(k):
+            out[j, i, 0], out[j, i, 1] = obstacle_position(motions, legs, i, obstacle_clock(warp, i, times[j]))
+    return out

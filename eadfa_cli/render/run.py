@@ -21,10 +21,9 @@ def step_state(record: dict, k: int):
 def recorded_obstacles(record: dict, scn):
     """The run's moving obstacles, rebuilt from its config and seed (positions are a pure
     function of time, so they are the run's own)."""
-    from ..obstacles import build_obstacles
+    from ..sim.perturb import true_obstacles
 
-    sim = scn.sim
-    return build_obstacles(scn.obstacles, record["seed"], sim.jitter, sim.jitter_pos, sim.jitter_speed)
+    return true_obstacles(scn, int(record["seed"]))
 
 
 class Replay:

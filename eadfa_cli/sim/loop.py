@@ -15,13 +15,13 @@ from ..global_planner import plan
 from ..local_planner import LocalPlanner
 from ..maps import clearance_field
 from ..metrics import RunMetrics, run_metrics
-from ..obstacles import build_obstacles
 from ..types import Grid
 from ..warmup import ensure, units_for
 from .clocks import ProgressClocks
 from .contacts import ContactCounter
 from .goals import LocalGoalTracker, grid_with_obstacles
-from .perturb import obstacle_sensor, start_pose
+from .perturb import obstacle_sensor, start_pose, true_obstacles
+from .recovery import RecoveryContext, RecoveryController, StillWatch
 from .stepper import Stepper
 
 
@@ -61,7 +61,7 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
     x, y, heading_jitter = start_pose(sim, scn.start, seed)  # the start itself unless sim.jitter_start_* > 0
     result = plan(grid, (x, y), scn.goal, scn.global_planner, robot, field=field_, map_cfg=scn.map)
     target = (float(scn.goal[0]), float(scn.goal[1]))
-    obstacles = build_obstacles(scn.obstacles, seed, sim.jitter, sim.jitter_pos, sim.jitter_speed)
+    obstacles = true_obstacles(scn, seed)  # jittered by the seed; perturbed clocks with sim.motion_*
     planner = LocalPlanner(lp_cfg, robot, grid, field_)
 
     def replanner(px, py, dyn):
@@ -87,6 +87,19 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
     events: list[dict] = []
     outcome = "timeout"
     k_before = tracker.k
+    watch = StillWatch(scn.recovery, lp_cfg.dt)  # the "stuck" events, in every run
+
+    def recovery_replan(px, py, t):
+        if not tracker.can_replan() or not tracker.replan(px, py, t, stepper.dyn, "recovery", events):
+            return False
+        clocks.restart(px, py)
+        return True
+
+    recovery = RecoveryController(scn.recovery, planner, robot, recovery_replan) if scn.recovery.behaviours else None
+
+    def context(trigger, seen, goal):
+        return RecoveryContext(stepper.t, (stepper.x, stepper.y, stepper.theta, stepper.v, stepper.w), goal, seen,
+                               stepper.gaps, trigger, robot, lp_cfg.dt, recovery)
     while stepper.steps < n_steps_max:
         if d_target < lp_cfg.goal_tolerance:
             outcome = "reached"
@@ -100,8 +113,19 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
         else:
             goal = target
         k = tracker.k
-        gap_static, gap_dynamic = stepper.step(goal, k, target)
+        command = seen = None
+        if recovery is not None:  # a behaviour starts (stuck, oscillating) or goes on; its command replaces the DWA's
+            seen = stepper.sensed()
+            recovery.trigger(t, watch, lambda why: context(why, seen, goal), events)
+            if recovery.running:
+                command = recovery.command(context(recovery.active[2]["trigger"], seen, goal), watch)
+        gap_static, gap_dynamic = stepper.step(goal, k, target, command, seen)
         x, y, t = stepper.x, stepper.y, stepper.t
+        watch.push(x, y, stepper.w)
+        if d_target >= lp_cfg.goal_tolerance:
+            ev = watch.stuck_event(t, x, y, gap_static, gap_dynamic, stepper.dyn, robot.safety_distance)
+            if ev is not None:
+                events.append(ev)
         events += contacts.update(t, x, y, stepper.v, gap_static, gap_dynamic)
         if sim.stop_on_collision and contacts.in_contact:
             outcome = "collision"

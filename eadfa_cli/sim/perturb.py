@@ -11,6 +11,13 @@ stream of the run's seed, so switching one on leaves the obstacles' draws as the
 - ``sim.sensing_noise`` (m): the standard deviation of a Gaussian error added, every step and
   independently per square, to the moving obstacles' centres as the local planner reads them.
   Contacts, gaps and the global replans use the true positions.
+
+The obstacles' side, judged against what a predictor assumes (``motion_warp``):
+
+- ``sim.motion_stop`` (probability) and ``sim.motion_speed`` (fraction): the true motion runs on a
+  clock of its own, in intervals of ``sim.motion_interval`` s; in each, an obstacle stands still
+  with probability ``motion_stop``, else moves at its speed times 1 +- ``motion_speed`` (uniform).
+  Its path is the scripted one; only when it is where changes.
 """
 
 from __future__ import annotations
@@ -21,7 +28,7 @@ from collections.abc import Callable
 import numpy as np
 
 # the streams of a run's seed: the obstacles' jitter draws from np.random.default_rng(seed)
-_START_STREAM, _SENSING_STREAM = 1, 2
+_START_STREAM, _SENSING_STREAM, _MOTION_STREAM = 1, 2, 3
 
 
 def start_pose(sim, start, seed: int) -> tuple[float, float, float]:
@@ -66,3 +73,33 @@ def sensed_at(sim, seed: int, dyn: np.ndarray, step: int) -> np.ndarray:
 def exact(dyn: np.ndarray) -> np.ndarray:
     """The obstacles as they are (no sensing noise)."""
     return dyn
+
+
+def motion_warp(sim, seed: int, k: int, horizon: float) -> np.ndarray | None:
+    """The (k, m, 2) clocks (t, tau) of ``kernels.world.obstacle_clock`` for ``k`` obstacles up to
+    ``horizon`` s, or None when the true motion is not perturbed (every run as before)."""
+    if k == 0 or (sim.motion_stop <= 0 and sim.motion_speed <= 0):
+        return None
+    step = float(sim.motion_interval)
+    m = int(math.ceil(horizon / step)) + 1
+    rng = np.random.default_rng([seed, _MOTION_STREAM])
+    u_stop = rng.uniform(0.0, 1.0, (k, m - 1))  # two draws per interval always: one setting leaves the other's draws
+    u_speed = rng.uniform(-1.0, 1.0, (k, m - 1))
+    rate = np.where(u_stop < sim.motion_stop, 0.0, 1.0 + sim.motion_speed * u_speed)
+    warp = np.zeros((k, m, 2))
+    warp[:, :, 0] = np.arange(m) * step
+    warp[:, 1:, 1] = np.cumsum(rate * step, axis=1)
+    return warp
+
+
+def true_obstacles(scn, seed: int):
+    """The run's moving obstacles as they really move: jittered by the seed (``sim.jitter``), their
+    clocks perturbed (``motion_warp``) when asked."""
+    from dataclasses import replace
+
+    from ..obstacles import build_obstacles
+
+    sim = scn.sim
+    obs = build_obstacles(scn.obstacles, seed, sim.jitter, sim.jitter_pos, sim.jitter_speed)
+    warp = motion_warp(sim, seed, len(obs), sim.max_time + scn.local_planner.predict_time + 1.0)
+    return obs if warp is None else replace(obs, warp=warp)

@@ -9,7 +9,7 @@ import time
 import numpy as np
 
 from ..kernels.layouts import STEP
-from ..local_planner import LocalPlanner
+from ..local_planner import Decision, LocalPlanner
 from ..obstacles import MovingObstacles
 from ..types import Grid
 from .perturb import exact
@@ -24,9 +24,16 @@ class Stepper:
 
     def __init__(self, planner: LocalPlanner, grid: Grid, obstacles: MovingObstacles, x: float, y: float,
                  theta: float, capacity: int, near_radius: float):
-        from ..kernels.world import advance
+        from ..kernels.world import advance, advance_warped
 
         self._advance = advance
+        if obstacles.warp is not None:  # perturbed true motion: the same step under the obstacles' clocks
+            warp = obstacles.warp
+
+            def perturbed(*a):
+                return advance_warped(*a[:15], warp, *a[15:])
+
+            self._advance = perturbed
         self.planner, self.obstacles = planner, obstacles
         self.dt = planner.cfg.dt
         fp = planner.footprint
@@ -43,20 +50,34 @@ class Stepper:
         self.busy_s = 0.0  # wall time spent in the steps
         self.near_radius = near_radius
         self.near = False  # a moving obstacle within near_radius after the last step
+        self.gaps = (np.inf, np.inf)  # the robot's gaps (static, dynamic) after the last step
 
     @property
     def t(self) -> float:
         return self.steps * self.dt
 
-    def step(self, goal: tuple[float, float], k: int, target: tuple[float, float]) -> tuple[float, float]:
-        """Decide toward ``goal`` (the k-th transition point), record, move. Returns the gaps
+    def sensed(self) -> np.ndarray:
+        """The squares as the planner reads them at this step (draws the sensor's noise: once a step)."""
+        return self.sense(self.dyn)
+
+    def step(self, goal: tuple[float, float], k: int, target: tuple[float, float],
+             command: tuple[float, float] | None = None, seen: np.ndarray | None = None) -> tuple[float, float]:
+        """Decide toward ``goal`` (the k-th transition point), record, move; ``command``: a recovery
+        behaviour's (v, w) instead of the DWA's (``chosen`` = ``recovery.RECOVERY_CHOICE``).
+        ``seen``: the squares as sensed at this step, when already read. Returns the gaps
         (static, dynamic; m) after the move."""
         t0 = time.perf_counter()
         i = self.steps
         if i == len(self.record):
             self.record = np.concatenate([self.record, np.zeros(len(self.record), STEP)])
         x, y, th = self.x, self.y, self.theta
-        dec = self.planner.decide((x, y, th, self.v, self.w), goal, target, self.sense(self.dyn), self.rho_point)
+        seen = self.sense(self.dyn) if seen is None else seen
+        if command is None:
+            dec = self.planner.decide((x, y, th, self.v, self.w), goal, target, seen, self.rho_point)
+        else:
+            from .recovery import RECOVERY_CHOICE
+
+            dec = Decision(command[0], command[1], RECOVERY_CHOICE, 0, 0, 0.0, 0.0, (x, y, th), {"G": 0.0})
         t_next = (i + 1) * self.dt
         nx, ny, nth, gap_static, gap_dynamic, self.near = self._advance(
             *self.map_args, *self.shape_args, x, y, th, dec.v, dec.w, self.dt, self.obstacles.motions,
@@ -70,6 +91,7 @@ class Stepper:
                           terms.get("heading", 0.0), terms.get("safety", 0.0), terms.get("velocity", 0.0), terms["G"],
                           1000.0 * elapsed)
         self.rho_point = (dec.end[0], dec.end[1]) if dec.index >= 0 else (nx, ny)
+        self.gaps = (gap_static, gap_dynamic)
         self.x, self.y, self.theta, self.v, self.w = nx, ny, nth, dec.v, dec.w
         self.steps = i + 1
         return gap_static, gap_dynamic

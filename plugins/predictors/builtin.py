@@ -1,0 +1,54 @@
+"""The built-in predictors. ``local_planner.dynamic_obstacles`` names one of the first three when
+``local_planner.predictor`` is unset: ignore = ``none``, current = ``current``, predictive =
+``constant-velocity`` (its ``present`` from ``local_planner.predictive_footprints``)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict
+
+from eadfa_cli.plugin_api import Predictor, param
+from eadfa_cli.registry import register
+
+
+@register("predictor", "none")
+class Blind(Predictor):
+    summary = "the moving squares are not seen at all (the static map only)"
+    mode = 0
+
+
+@register("predictor", "current")
+class Current(Predictor):
+    summary = "every square stays where it stands now for the whole rollout (the paper's method)"
+    mode = 1
+
+
+class VelocityParams(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    present: bool = param(True, "a square also blocks where it stands now (it may stop or turn round)")
+
+
+@register("predictor", "constant-velocity")
+class ConstantVelocity(Predictor):
+    summary = "every square moves on at its present velocity: centre + velocity * t"
+    mode = 2
+    Params = VelocityParams
+
+    @property
+    def present(self) -> bool:
+        return bool(self.params.present)
+
+
+class GrowingParams(VelocityParams):
+    grow: float = param(0.1, "how fast each square's half side grows with the rollout time", "m/s", ge=0, le=10)
+
+
+@register("predictor", "constant-velocity-growing")
+class ConstantVelocityGrowing(ConstantVelocity):
+    summary = "constant velocity, each square's half side grown by grow * t: the farther ahead, the less sure"
+    Params = GrowingParams
+
+    def states(self, dyn: np.ndarray) -> np.ndarray:
+        out = dyn.copy()
+        out["grow"] = self.params.grow
+        return out
