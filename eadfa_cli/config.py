@@ -287,6 +287,10 @@ class RecoveryConfig(_Model):
     stuck_time: float = Field(5.0, gt=0, le=600, description="s; stuck: moved less than stuck_dist in this long "
                                                              "while not reached (also what a 'stuck' event reports)")
     stuck_dist: float = Field(0.1, gt=0, description="m; see stuck_time")
+    progress_time: float = Field(8.0, gt=0, le=600, description="s; no progress: the distance to the local goal did "
+                                                               "not shrink by progress_dist in this long (a robot "
+                                                               "circling on the spot)")
+    progress_dist: float = Field(0.3, gt=0, description="m; see progress_time")
     oscillation_flips: int = Field(6, ge=2, description="oscillating: the turn rate changed sign this often within "
                                                         "oscillation_time ...")
     oscillation_time: float = Field(6.0, gt=0, description="s; ... while the robot moved less than oscillation_dist")

@@ -5,9 +5,10 @@
 event per still spell, saying what it stands beside (a parked obstacle, a moving one, a wall or
 open space, each within the robot's ``safety_distance``). Nothing it does changes the motion.
 
-``RecoveryController`` runs only with ``recovery.behaviours``: on a stuck spell, or an
-oscillation (the turn rate changed sign ``oscillation_flips`` times within ``oscillation_time``
-while the robot moved less than ``oscillation_dist``), it starts the next behaviour of the list
+``RecoveryController`` runs only with ``recovery.behaviours``: on a stuck spell, an oscillation
+(the turn rate changed sign ``oscillation_flips`` times within ``oscillation_time`` while the
+robot moved less than ``oscillation_dist``), or no progress (the distance to the local goal did
+not shrink by ``progress_dist`` in ``progress_time``: circling on the spot), it starts the next behaviour of the list
 that accepts (``Recovery.start``), and while one runs, its commands replace the DWA's. Each
 command is clipped to the dynamic window and rolled out for ``check_time`` with the control
 step's own rollout kernel, against the walls and the squares as the configured predictor sees
@@ -48,9 +49,23 @@ class StillWatch:
         self.buf = np.zeros((self.n, 3))  # x, y, w: a ring
         self.count = 0
         self.spell = False  # inside a still spell already reported
+        self.goal = None  # the local goal whose distance the progress test watches
+        self.best, self.best_t, self.t = math.inf, 0.0, 0.0
 
     def reset(self) -> None:
         self.count = 0
+        self.best, self.best_t = math.inf, self.t
+
+    def progress(self, t: float, goal: tuple[float, float], d_goal: float) -> None:
+        """After a step at time t: the distance to the local goal (a new goal restarts the test)."""
+        self.t = t
+        if goal != self.goal:
+            self.goal, self.best, self.best_t = goal, d_goal, t
+        elif d_goal < self.best - self.cfg.progress_dist:
+            self.best, self.best_t = d_goal, t
+
+    def no_progress(self) -> bool:
+        return self.t - self.best_t >= self.cfg.progress_time
 
     def _last(self, m: int) -> np.ndarray:
         idx = (np.arange(self.count - m, self.count)) % self.n
@@ -109,7 +124,7 @@ class RecoveryContext:
     goal: tuple[float, float]  # the local goal
     dyn: np.ndarray  # the squares as sensed (``layouts.OBSTACLE_STATE``)
     gaps: tuple[float, float]  # the robot's static and dynamic gaps now
-    trigger: str  # stuck | oscillation
+    trigger: str  # stuck | oscillation | no_progress
     robot: object  # RobotConfig
     dt: float
     controller: RecoveryController = field(repr=False)
@@ -181,7 +196,8 @@ class RecoveryController:
         """After a step: start a behaviour if the robot is stuck or oscillating."""
         if self.active is not None or not self.behaviours or t < self.cooldown_until:
             return
-        reason = "stuck" if watch.stuck() else "oscillation" if watch.oscillating() else None
+        reason = ("stuck" if watch.stuck() else "oscillation" if watch.oscillating()
+                  else "no_progress" if watch.no_progress() else None)
         if reason is None:
             return
         ctx = make_ctx(reason)
