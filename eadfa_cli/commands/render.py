@@ -82,9 +82,10 @@ def render(
         wrote(gif, "the animation")
     if step is None:
         return 0
-    from ..render.run import explain_step
+    from ..render.run import explain_step, recovery_at, recovery_note
 
     dec, ex, _ = explain_step(rec, scn, grid, step)
+    rec_ev = recovery_at(rec, step)
     rows = []
     for i in range(len(ex.v)):
         rows.append({"i": i, "v": float(ex.v[i]), "w_deg": math.degrees(float(ex.w[i])),
@@ -100,6 +101,8 @@ def render(
            "weights": weights, "beta": dec.beta, "rho": dec.rho, "chosen": ex.chosen,
            "recorded_choice": {"v": float(rec["steps"]["v"][step]), "w": float(rec["steps"]["w"][step])},
            "candidates": rows}
+    if rec_ev is not None:
+        doc["recovery"] = {k: rec_ev[k] for k in ("behaviour", "trigger", "t", "t_end", "result")}
     if as_json:
         print(json.dumps(doc))
         return 0
@@ -120,6 +123,8 @@ def render(
                   *[f"{r['raw'][n]:.3f}" for n in names], *[f"{r['normalised'][n]:.4f}" for n in names],
                   f"{r['G']:.5f}" if r["admissible"] else "-", REASON_SHORT.get(r["reason"], r["reason"]))
     console = Console()
+    if rec_ev is not None:
+        console.print(recovery_note(rec_ev, doc["recorded_choice"]["v"], doc["recorded_choice"]["w"]))
     Console(width=max(console.width, 130)).print(t)  # the table is wide; never squeeze the numbers
     return 0
 

@@ -72,6 +72,31 @@ def explain_step(record: dict, scn, grid, k: int):
     return Replay(record, scn, grid).explain(k)
 
 
+def recovery_at(record: dict, k: int) -> dict | None:
+    """The recovery event whose behaviour commanded step k (``[recovery]``), else None: step k's
+    recorded ``chosen`` is ``sim.recovery.RECOVERY_CHOICE`` and its start time lies in the
+    behaviour's [t, t_end)."""
+    from ..sim.recovery import RECOVERY_CHOICE
+
+    s = record["steps"]
+    if int(s["chosen"][k]) != RECOVERY_CHOICE:
+        return None
+    t = float(s["t"][k])
+    for ev in record["events"]:
+        if ev["kind"] == "recovery" and ev["t"] - 1e-9 <= t < ev["t_end"] + 1e-9:
+            return ev
+    return None
+
+
+def recovery_note(ev: dict, v: float, w: float) -> str:
+    """One line on a recovery step: which behaviour, why, when, how it ended."""
+    import math
+
+    return (f"recovery: behaviour {ev['behaviour']!r} (trigger {ev['trigger']}, t {ev['t']:.1f}-{ev['t_end']:.1f} s, "
+            f"{ev['result']}) sent v = {v:.2f} m/s, w = {math.degrees(w):.0f} deg/s; the DWA's candidates "
+            f"below were not used at this step")
+
+
 def replan_events(record: dict) -> list[dict]:
     """The run's replan events in time order; the i-th made ``record["global_paths"][i + 1]``."""
     return [ev for ev in record["events"] if ev["kind"] == "replan"]

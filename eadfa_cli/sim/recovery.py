@@ -261,28 +261,27 @@ class RecoveryController:
         return self.planner.rollouts((x, y, th, v, w), ctx.dyn, window=self._wide)[0]
 
     def free_heading(self, ctx: RecoveryContext, look: float, n: int) -> tuple[float, float]:
+        from ..kernels.geometry import point_clearance
+
         x, y, th = ctx.state[:3]
-        grid, fld = self.planner.grid, self.planner.field
-        res, (ox, oy) = grid.res, grid.origin
+        occ, res, ox, oy = self.planner.map_args
         need = self.planner.footprint.circumscribed + self.cfg.margin
         ang = th + np.arange(n) * (2.0 * math.pi / n)
-        s = np.arange(1, int(math.ceil(look / (0.5 * res))) + 1) * (0.5 * res)
-        px = x + np.cos(ang)[:, None] * s[None, :]
-        py = y + np.sin(ang)[:, None] * s[None, :]
-        rows, cols = fld.shape
-        c = np.floor((px - ox) / res).astype(np.int64)
-        r = np.floor((py - oy) / res).astype(np.int64)
-        inside = (c >= 0) & (c < cols) & (r >= 0) & (r < rows)
-        clear = np.zeros(px.shape)
-        clear[inside] = fld[r[inside], c[inside]] - 0.7072 * res  # the field is exact at cell centres
-        for o in ctx.dyn:
-            d = np.hypot(np.maximum(np.abs(px - o["x"]) - o["half"], 0.0), np.maximum(np.abs(py - o["y"]) - o["half"], 0.0))
-            clear = np.minimum(clear, d)
-        blocked = clear < need
-        first = np.where(blocked.any(axis=1), blocked.argmax(axis=1), len(s))
-        free = np.where(first > 0, s[np.maximum(first - 1, 0)], 0.0)
+        m = int(math.ceil(look / (0.5 * min(res, need))))
+        step = look / m
+        s = np.arange(1, m + 1) * step  # up to look, at most half a cell or half the needed clearance apart
+        free = np.zeros(n)
+        for k in range(n):  # march out along each direction to the first pose that would not fit
+            c, si = math.cos(ang[k]), math.sin(ang[k])
+            for d in s:
+                px, py = x + c * d, y + si * d
+                if point_clearance(occ, res, ox, oy, px, py, need + 1e-9) < need:
+                    break
+                if len(ctx.dyn) and float(np.min(np.hypot(np.maximum(np.abs(px - ctx.dyn["x"]) - ctx.dyn["half"], 0.0),
+                                                          np.maximum(np.abs(py - ctx.dyn["y"]) - ctx.dyn["half"], 0.0)))) < need:
+                    break
+                free[k] = d
         bearing = math.atan2(ctx.goal[1] - y, ctx.goal[0] - x)
         off = np.abs((ang - bearing + math.pi) % (2.0 * math.pi) - math.pi)
-        k = int(np.lexsort((off, -np.round(free / res)))[0])
+        k = int(np.lexsort((off, -np.round(free / step)))[0])
         return float(math.atan2(math.sin(ang[k]), math.cos(ang[k]))), float(free[k])
-

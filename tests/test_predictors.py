@@ -1,0 +1,85 @@
+"""Predictor plugins on a hand-built scene (gaps worked out by hand), the dynamic_obstacles mapping,
+and the perturbed true motion the predictors are judged against."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from eadfa_cli.config import LocalPlannerConfig, RobotConfig, SimConfig
+from eadfa_cli.kernels.layouts import OBSTACLE_STATE
+from eadfa_cli.local_planner import LocalPlanner
+from eadfa_cli.obstacles import build_obstacles
+from eadfa_cli.sim.perturb import motion_warp
+from eadfa_cli.types import Grid
+
+
+def open_grid(n=20):
+    occ = np.zeros((n, n), np.uint8)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = 1
+    return Grid(occ=occ, res=1.0)
+
+
+def standing_gap(vx: float, **lp) -> float:
+    """The robot (radius 0.4) standing at (5, 10); a square of side 0.8 at (6.5, 10) moving at vx:
+    the least gap to it of the rollout (v, w) = (0, 0) over 3 s (gaps are exact below 1.6 m)."""
+    planner = LocalPlanner(LocalPlannerConfig(**lp), RobotConfig(), open_grid())
+    dyn = np.zeros(1, OBSTACLE_STATE)
+    dyn[0] = (6.5, 10.0, vx, 0.0, 0.4, 0.0)
+    cands, _ = planner.rollouts((5.0, 10.0, 0.0, 0.0, 0.0), dyn)
+    c = cands[(cands["v"] == 0.0) & (cands["w"] == 0.0)][0]
+    return float(c["dynamic_gap"])
+
+
+def test_each_predictor_sees_an_oncoming_square_where_it_says():
+    # present gap 6.5 - 0.4 - 5 - 0.4 = 0.7 m; at 0.2 m/s toward the robot, after 3 s: 0.1 m
+    assert standing_gap(-0.2, predictor="current") == pytest.approx(0.7)
+    assert standing_gap(-0.2, predictor="constant-velocity") == pytest.approx(0.1)
+    # the half side grows by 0.02 m/s * 3 s = 0.06 m: 0.1 - 0.06 = 0.04 m
+    assert standing_gap(-0.2, predictor="constant-velocity-growing", predictor_params={"grow": 0.02}) \
+        == pytest.approx(0.04)
+    assert standing_gap(-0.2, predictor="none") == pytest.approx(1.6, abs=1e-5)  # not seen: the gap cap
+    # a square moving away: the prediction alone sees it at 0.72 m after the first 0.1 s; with its
+    # present footprint (the default) it still blocks at 0.7 m
+    assert standing_gap(0.2, predictor="constant-velocity", predictor_params={"present": False}) \
+        == pytest.approx(0.72)
+    assert standing_gap(0.2, predictor="constant-velocity") == pytest.approx(0.7)
+
+
+@pytest.mark.parametrize("mode, footprints, name, present", [
+    ("ignore", "both", "none", False), ("current", "both", "current", False),
+    ("predictive", "both", "constant-velocity", True), ("predictive", "velocity", "constant-velocity", False)])
+def test_dynamic_obstacles_names_a_predictor(mode, footprints, name, present):
+    lp = LocalPlanner(LocalPlannerConfig(dynamic_obstacles=mode, predictive_footprints=footprints), RobotConfig(),
+                      open_grid(8))
+    assert lp.predictor.plugin_name == name and lp.both_footprints == present
+
+
+def test_an_unknown_predictor_is_named_in_the_error():
+    from eadfa_cli.errors import PluginError
+
+    with pytest.raises(PluginError, match="constant-velocity"):
+        LocalPlanner(LocalPlannerConfig(predictor="constant-velocty"), RobotConfig(), open_grid(8))
+
+
+def test_perturbed_motion_keeps_the_path_but_not_the_timing():
+    from eadfa_cli.config import ObstacleConfig
+
+    line = [ObstacleConfig(kind="linear", start=(2.0, 3.0), velocity=(0.3, 0.4))]  # 0.5 m/s along (0.6, 0.8)
+    assert motion_warp(SimConfig(), 0, 1, 100.0) is None  # off by default: every run as before
+    stopped = build_obstacles(line, 0, False, 0, 0)
+    from dataclasses import replace
+
+    stopped = replace(stopped, warp=motion_warp(SimConfig(motion_stop=1.0), 7, 1, 100.0))
+    s = stopped.states(50.0)[0]
+    assert (s["x"], s["y"], s["vx"], s["vy"]) == (2.0, 3.0, 0.0, 0.0)  # stands still in every interval
+    warp = motion_warp(SimConfig(motion_stop=0.3, motion_speed=0.5), 7, 1, 100.0)
+    moved = replace(build_obstacles(line, 0, False, 0, 0), warp=warp)
+    track = moved.track(np.arange(0.0, 60.0, 0.5))[:, 0]
+    along = (track[:, 0] - 2.0) / 0.6
+    assert np.allclose(track[:, 1], 3.0 + 0.8 * along)  # on its line
+    assert np.all(np.diff(along) >= -1e-12)  # never backwards
+    # distance covered = 0.5 m/s * the clock: each 2 s interval at rate 0 or 1 +- 0.5
+    rates = np.diff(warp[0, :, 1]) / 2.0
+    assert np.all((rates == 0.0) | ((rates >= 0.5) & (rates <= 1.5))) and (rates == 0.0).any()
+    assert along[-1] == pytest.approx(0.5 * np.interp(59.5, warp[0, :, 0], warp[0, :, 1]))  # d = speed * tau
