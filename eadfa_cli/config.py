@@ -291,6 +291,11 @@ class RecoveryConfig(_Model):
                                                                "not shrink by progress_dist in this long (a robot "
                                                                "circling on the spot)")
     progress_dist: float = Field(0.3, gt=0, description="m; see progress_time")
+    approach_time: float = Field(3.0, gt=0, le=30, description="s; approach: a robot standing for 1 s sees a moving "
+                                                               "square that, going on at its velocity, comes within "
+                                                               "approach_dist in this long (behaviours that answer it: "
+                                                               "retreat)")
+    approach_dist: float = Field(0.5, gt=0, description="m; see approach_time")
     oscillation_flips: int = Field(6, ge=2, description="oscillating: the turn rate changed sign this often within "
                                                         "oscillation_time ...")
     oscillation_time: float = Field(6.0, gt=0, description="s; ... while the robot moved less than oscillation_dist")

@@ -257,6 +257,9 @@ class Recovery(Plugin):
     """
 
     plugin_kind: ClassVar[str] = "recovery"
+    #: the detections it answers: stuck, oscillation, no_progress (see ``sim/recovery.py``) and
+    #: approach (a square coming at a standing robot)
+    triggers: ClassVar[tuple[str, ...]] = ("stuck", "oscillation", "no_progress")
 
     def start(self, ctx) -> bool:  # pragma: no cover
         raise NotImplementedError

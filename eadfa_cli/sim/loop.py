@@ -122,7 +122,7 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
         gap_static, gap_dynamic = stepper.step(goal, k, target, command, seen)
         x, y, t = stepper.x, stepper.y, stepper.t
         watch.push(x, y, stepper.w)
-        watch.progress(t, goal, math.hypot(goal[0] - x, goal[1] - y))
+        watch.progress(t, goal, math.hypot(goal[0] - x, goal[1] - y), stepper.near)
         if d_target >= lp_cfg.goal_tolerance:
             ev = watch.stuck_event(t, x, y, gap_static, gap_dynamic, stepper.dyn, robot.safety_distance)
             if ev is not None:

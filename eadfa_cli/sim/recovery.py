@@ -8,7 +8,10 @@ open space, each within the robot's ``safety_distance``). Nothing it does change
 ``RecoveryController`` runs only with ``recovery.behaviours``: on a stuck spell, an oscillation
 (the turn rate changed sign ``oscillation_flips`` times within ``oscillation_time`` while the
 robot moved less than ``oscillation_dist``), or no progress (the distance to the local goal did
-not shrink by ``progress_dist`` in ``progress_time``: circling on the spot), it starts the next behaviour of the list
+not shrink by ``progress_dist`` in ``progress_time``, not counting time with a moving square
+within ``sim.pause_radius``: circling on the spot), or, for behaviours that answer it, an approach
+(the robot has stood for 1 s and a moving square, going on at its velocity, would come within
+``approach_dist`` of it in ``approach_time``), it starts the next behaviour of the list
 that accepts (``Recovery.start``), and while one runs, its commands replace the DWA's. Each
 command is clipped to the dynamic window and rolled out for ``check_time`` with the control
 step's own rollout kernel, against the walls and the squares as the configured predictor sees
@@ -56,8 +59,12 @@ class StillWatch:
         self.count = 0
         self.best, self.best_t = math.inf, self.t
 
-    def progress(self, t: float, goal: tuple[float, float], d_goal: float) -> None:
-        """After a step at time t: the distance to the local goal (a new goal restarts the test)."""
+    def progress(self, t: float, goal: tuple[float, float], d_goal: float, near_moving: bool) -> None:
+        """After a step at time t: the distance to the local goal (a new goal restarts the test);
+        time with a moving square within ``sim.pause_radius`` does not count (waiting for one to
+        pass is not being stuck), as for the progress clocks."""
+        if near_moving:
+            self.best_t += t - self.t
         self.t = t
         if goal != self.goal:
             self.goal, self.best, self.best_t = goal, d_goal, t
@@ -66,6 +73,14 @@ class StillWatch:
 
     def no_progress(self) -> bool:
         return self.t - self.best_t >= self.cfg.progress_time
+
+    def standing(self, seconds: float = 1.0) -> bool:
+        """The robot moved less than 1 cm over the last ``seconds``."""
+        m = max(1, int(round(seconds / self.dt)))
+        if self.count < m + 1 or m + 1 > self.n:
+            return False
+        h = self._last(m + 1)
+        return bool(np.hypot(h[:, 0] - h[-1, 0], h[:, 1] - h[-1, 1]).max() < 0.01)
 
     def _last(self, m: int) -> np.ndarray:
         idx = (np.arange(self.count - m, self.count)) % self.n
@@ -124,7 +139,7 @@ class RecoveryContext:
     goal: tuple[float, float]  # the local goal
     dyn: np.ndarray  # the squares as sensed (``layouts.OBSTACLE_STATE``)
     gaps: tuple[float, float]  # the robot's static and dynamic gaps now
-    trigger: str  # stuck | oscillation | no_progress
+    trigger: str  # stuck | oscillation | no_progress | approach
     robot: object  # RobotConfig
     dt: float
     controller: RecoveryController = field(repr=False)
@@ -177,6 +192,7 @@ class RecoveryController:
             raise ConfigError(f"recovery.params.{unknown[0]}: not in recovery.behaviours {rcfg.behaviours}")
         self.behaviours = [(name, _plugin("recovery", name, rcfg.params.get(name), f"recovery.behaviours.{name}"))
                            for name in rcfg.behaviours]
+        self.watch_approach = any("approach" in plug.triggers for _, plug in self.behaviours)
         self.next = 0
         self.active = None  # (name, plugin, event)
         self.cooldown_until = -math.inf
@@ -198,13 +214,18 @@ class RecoveryController:
             return
         reason = ("stuck" if watch.stuck() else "oscillation" if watch.oscillating()
                   else "no_progress" if watch.no_progress() else None)
+        ctx = None
+        if reason is None and self.watch_approach and watch.standing():
+            ctx = make_ctx("approach")
+            if ctx.approaching(self.cfg.approach_time, self.cfg.approach_dist) >= 0:
+                reason = "approach"
         if reason is None:
             return
-        ctx = make_ctx(reason)
+        ctx = make_ctx(reason) if ctx is None else ctx
         for i in range(len(self.behaviours)):
             j = (self.next + i) % len(self.behaviours)
             name, plug = self.behaviours[j]
-            if plug.start(ctx):
+            if reason in plug.triggers and plug.start(ctx):
                 self.next = (j + 1) % len(self.behaviours)
                 ev = {"t": t, "kind": "recovery", "behaviour": name, "trigger": reason,
                       "x": ctx.state[0], "y": ctx.state[1], "t_end": t, "result": "running"}

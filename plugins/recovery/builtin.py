@@ -127,6 +127,7 @@ class RetreatParams(BaseModel):
 class Retreat(_Timed):
     summary = "move out of the way of a square coming at the robot: the window's rollout that keeps farthest from it"
     Params = RetreatParams
+    triggers = ("approach", "stuck", "oscillation", "no_progress")
 
     def start(self, ctx) -> bool:
         self._begin(ctx)
