@@ -30,7 +30,8 @@ SECTIONS = {"": config.Scenario, "map.": config.MapConfig, "robot.": config.Robo
             "global_planner.": config.GlobalPlannerConfig,
             "global_planner.instances.NAME.": config.OptimizerInstance,
             "local_planner.": config.LocalPlannerConfig, "sim.": config.SimConfig,
-            "obstacles.N.": config.ObstacleConfig, "scene.": config.SceneConfig, "plugins.": config.PluginsConfig}
+            "obstacles.N.": config.ObstacleConfig, "scene.": config.SceneConfig, "recovery.": config.RecoveryConfig,
+            "plugins.": config.PluginsConfig}
 OTHER_MODELS = (clutter.Params, pairs.Params, SweepConfig)
 
 

@@ -14,6 +14,10 @@ CONFIGURED_BY = {
     "weighting": "`local_planner.weighting` names it; `local_planner.weighting_params` holds its parameters",
     "metric": "every metric plugin runs on every run; `[metrics]` has one table of parameters per plugin, "
               "`metrics.PLUGIN.KEY`",
+    "predictor": "`local_planner.predictor` names it (unset: the one `local_planner.dynamic_obstacles` names); "
+                 "`local_planner.predictor_params` holds its parameters",
+    "recovery": "`recovery.behaviours` lists them in the order they are tried; `recovery.params.NAME` holds "
+                "each one's parameters",
 }
 BUILTIN = "eadfa_plugins."  # the package of the plugins eadfa ships
 
@@ -48,7 +52,8 @@ def plugins_page() -> str:
     if missing:
         raise SystemExit(f"docs/refgen/plugins.py: say in CONFIGURED_BY how a scenario uses the kind(s) {missing}")
     lines = [HEADER, "", "# Plugins", "",
-             "The optimisers, the terms of the DWA objective, the safety weight and the metrics are plugins: "
+             "The optimisers, the terms of the DWA objective, the safety weight, the metrics, the predictors of "
+             "the moving obstacles and the recovery behaviours are plugins: "
              "classes registered under a kind and a name. This page lists the plugins eadfa ships. "
              "`eadfa plugins` lists every registered plugin, with those of installed packages (entry-point group "
              f"{code(registry.ENTRY_POINT_GROUP)}) and of the modules a scenario names in `plugins.modules`.", ""]
