@@ -27,6 +27,7 @@ nav:
       - Sweeps, reports and Dask: sweeps.md
       - Reproducing the paper: reproduce.md
       - Writing a plugin: plugins.md
+      - Recovery behaviours and predictors: recovery-and-predictors.md
       - The Python library: library.md
   - Reference:
       - Commands: reference/cli.md

@@ -289,7 +289,8 @@ class RecoveryConfig(_Model):
     stuck_dist: float = Field(0.1, gt=0, description="m; see stuck_time")
     progress_time: float = Field(8.0, gt=0, le=600, description="s; no progress: the distance to the local goal did "
                                                                "not shrink by progress_dist in this long (a robot "
-                                                               "circling on the spot)")
+                                                               "circling on the spot; time with a moving obstacle "
+                                                               "within v_max * predict_time does not count)")
     progress_dist: float = Field(0.3, gt=0, description="m; see progress_time")
     approach_time: float = Field(3.0, gt=0, le=30, description="s; approach: a robot standing for 1 s sees a moving "
                                                                "square that, going on at its velocity, comes within "

@@ -21,7 +21,7 @@ from .clocks import ProgressClocks
 from .contacts import ContactCounter
 from .goals import LocalGoalTracker, grid_with_obstacles
 from .perturb import obstacle_sensor, start_pose, true_obstacles
-from .recovery import RecoveryContext, RecoveryController, StillWatch
+from .recovery import RecoveryContext, RecoveryController, StillWatch, moving_within
 from .stepper import Stepper
 
 
@@ -88,6 +88,7 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
     outcome = "timeout"
     k_before = tracker.k
     watch = StillWatch(scn.recovery, lp_cfg.dt)  # the "stuck" events, in every run
+    reach = robot.v_max * lp_cfg.predict_time  # how far the rollouts look: a moving square within it pauses no-progress
 
     def recovery_replan(px, py, t):
         if not tracker.can_replan() or not tracker.replan(px, py, t, stepper.dyn, "recovery", events):
@@ -122,7 +123,7 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
         gap_static, gap_dynamic = stepper.step(goal, k, target, command, seen)
         x, y, t = stepper.x, stepper.y, stepper.t
         watch.push(x, y, stepper.w)
-        watch.progress(t, goal, math.hypot(goal[0] - x, goal[1] - y), stepper.near)
+        watch.progress(t, goal, math.hypot(goal[0] - x, goal[1] - y), moving_within(stepper.dyn, x, y, reach))
         if d_target >= lp_cfg.goal_tolerance:
             ev = watch.stuck_event(t, x, y, gap_static, gap_dynamic, stepper.dyn, robot.safety_distance)
             if ev is not None:

@@ -9,7 +9,7 @@ open space, each within the robot's ``safety_distance``). Nothing it does change
 (the turn rate changed sign ``oscillation_flips`` times within ``oscillation_time`` while the
 robot moved less than ``oscillation_dist``), or no progress (the distance to the local goal did
 not shrink by ``progress_dist`` in ``progress_time``, not counting time with a moving square
-within ``sim.pause_radius``: circling on the spot), or, for behaviours that answer it, an approach
+within reach of the rollouts, v_max * predict_time: circling on the spot), or, for behaviours that answer it, an approach
 (the robot has stood for 1 s and a moving square, going on at its velocity, would come within
 ``approach_dist`` of it in ``approach_time``), it starts the next behaviour of the list
 that accepts (``Recovery.start``), and while one runs, its commands replace the DWA's. Each
@@ -61,8 +61,8 @@ class StillWatch:
 
     def progress(self, t: float, goal: tuple[float, float], d_goal: float, near_moving: bool) -> None:
         """After a step at time t: the distance to the local goal (a new goal restarts the test);
-        time with a moving square within ``sim.pause_radius`` does not count (waiting for one to
-        pass is not being stuck), as for the progress clocks."""
+        time with a moving square within reach of the rollouts (``near_moving``) does not count:
+        a robot that yields to one is not stuck."""
         if near_moving:
             self.best_t += t - self.t
         self.t = t
@@ -119,6 +119,14 @@ class StillWatch:
         return {"t": t, "kind": "stuck", "x": x, "y": y, "still_s": self.cfg.stuck_time,
                 "beside": beside(gap_static, gap_dynamic, speed, near),
                 "gap_static": float(gap_static), "gap_dynamic": float(gap_dynamic)}
+
+
+def moving_within(dyn: np.ndarray, x: float, y: float, reach: float) -> bool:
+    """A moving square within ``reach`` m of (x, y) (box distance)."""
+    if len(dyn) == 0:
+        return False
+    d = np.hypot(np.maximum(np.abs(dyn["x"] - x) - dyn["half"], 0.0), np.maximum(np.abs(dyn["y"] - y) - dyn["half"], 0.0))
+    return bool(np.any((d < reach) & (dyn["vx"] ** 2 + dyn["vy"] ** 2 > 1e-12)))
 
 
 def nearest_speed(dyn: np.ndarray, x: float, y: float) -> float:
