@@ -40,7 +40,7 @@ class ConstantVelocity(Predictor):
 
 
 class GrowingParams(VelocityParams):
-    grow: float = param(0.1, "how fast each square's half side grows with the rollout time", "m/s", ge=0, le=10)
+    grow: float = param(0.05, "how fast each square's half side grows with the rollout time (calibrated: 'predictors-calibration')", "m/s", ge=0, le=10)
 
 
 @register("predictor", "constant-velocity-growing")
