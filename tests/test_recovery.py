@@ -202,3 +202,14 @@ def test_a_robot_wedged_by_a_parked_square_records_why_it_stands():
     i = int(np.searchsorted(s["t"], stuck[0]["t"]))
     assert np.hypot(s["x"][i - 50:i] - s["x"][i - 1], s["y"][i - 50:i] - s["y"][i - 1]).max() < 0.1
     assert run.metrics.collisions.static == 0 and run.metrics.collisions.dynamic == 0
+    # with a recovery: it turns round toward the free corridor behind it, and the record says so
+    data["recovery"] = {"behaviours": ["rotate"]}
+    data["sim"]["deadlock_time"] = 20.0  # room for the half turn (30 deg/s) before the deadlock clock ends the run
+    run = simulate(Scenario.model_validate(data), grid)
+    rec = [e for e in run.events if e["kind"] == "recovery"]
+    assert rec and rec[0]["behaviour"] == "rotate" and rec[0]["trigger"] == "stuck" and rec[0]["result"] == "done"
+    s = run.steps
+    during = (s["t"] >= rec[0]["t"] - 1e-9) & (s["t"] < rec[0]["t_end"] - 1e-9)
+    assert during.any() and np.all(s["chosen"][during] == -2) and np.all(s["v"][during] == 0.0)
+    assert math.cos(s["theta"][during][-1] - math.pi) > math.cos(math.radians(15.0))  # facing west, within 15 deg
+    assert run.metrics.collisions.static == 0 and run.metrics.collisions.dynamic == 0

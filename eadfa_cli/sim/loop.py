@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -117,7 +118,7 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
         command = seen = None
         if recovery is not None:  # a behaviour starts (stuck, oscillating) or goes on; its command replaces the DWA's
             seen = stepper.sensed()
-            recovery.trigger(t, watch, lambda why: context(why, seen, goal), events)
+            recovery.trigger(t, watch, partial(context, seen=seen, goal=goal), events)
             if recovery.running:
                 command = recovery.command(context(recovery.active[2]["trigger"], seen, goal), watch)
         gap_static, gap_dynamic = stepper.step(goal, k, target, command, seen)
@@ -145,6 +146,8 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
                     continue
             outcome = stuck
             break
+    if recovery is not None and recovery.running:  # the run ended (reached, a clock, the time limit) during one
+        recovery.active[2].update(result="interrupted", t_end=stepper.t)
     compute_s = time.perf_counter() - t_wall0
     record = stepper.filled()
     final = (stepper.x, stepper.y, stepper.theta)
