@@ -5,6 +5,10 @@ from __future__ import annotations
 
 import math
 
+#: the ``layouts.OBSTACLE_STATE`` fields a test gives a square as a tuple (x, y, vx, vy, half):
+#: ``dyn[SQUARE][i] = (...)``; the fields after them (``grow``, ...) stay 0
+SQUARE = ["x", "y", "vx", "vy", "half"]
+
 
 def position(kind, points, speed, t, direction=(0.0, 0.0), stop_time=math.inf, start_time=0.0, loop=True):
     """Centre at time t: linear start + direction * speed * min(t, stop_time); pingpong a -> b ->

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from reference_world import SQUARE
 from test_rollout import PAPER, assert_bitwise, assert_same, random_case, run, scalar_loop, twin
 
 from eadfa_cli.config import RobotConfig
@@ -125,7 +126,7 @@ def test_polygon_gaps_are_exact_distances_from_the_footprint():
     assert gs == 0.0
     # a moving square below-right: corner to corner
     sq = np.zeros(1, OBSTACLE_STATE)
-    sq[0] = (1.0, 1.0, 0.0, 0.0, 0.2)  # [0.8, 1.2]^2
+    sq[SQUARE][0] = (1.0, 1.0, 0.0, 0.0, 0.2)  # [0.8, 1.2]^2
     _, gd = footprint_gaps(occ, res, 0.0, 0.0, math.hypot(0.254, 0.215), verts, 0.215, 1.6, 1.5, 0.0, sq, poly)
     assert gd == pytest.approx(math.hypot(1.6 - 0.254 - 1.2, 1.5 - 0.215 - 1.2))
 

@@ -4,6 +4,7 @@ turning toward a goal behind, escaping a contact."""
 from __future__ import annotations
 
 import numpy as np
+from reference_world import SQUARE
 
 from eadfa_cli.config import LocalPlannerConfig, RobotConfig
 from eadfa_cli.kernels.layouts import OBSTACLE_STATE
@@ -34,7 +35,7 @@ def test_passed_transition_point_is_kept_while_the_next_one_is_behind_a_wall():
 def test_replan_grid_blocks_the_squares_but_not_the_robot():
     grid = Grid(occ=open_grid(), res=1.0)
     dyn = np.zeros(2, OBSTACLE_STATE)
-    dyn[0], dyn[1] = (5.5, 5.5, 0.0, 0.0, 0.4), (2.2, 2.2, 0.0, 0.0, 0.4)
+    dyn[SQUARE][0], dyn[SQUARE][1] = (5.5, 5.5, 0.0, 0.0, 0.4), (2.2, 2.2, 0.0, 0.0, 0.4)
     g2 = grid_with_obstacles(grid, dyn, 2.5, 2.5, 0.4)
     assert g2.occ[5, 5] == 1 and g2.occ[5, 4] == 0
     assert g2.occ[2, 2] == 0  # the square at (2.2, 2.2) overlaps the robot's own cell: kept free

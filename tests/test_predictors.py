@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from reference_world import SQUARE
 
 from eadfa_cli.config import LocalPlannerConfig, RobotConfig, SimConfig
 from eadfa_cli.kernels.layouts import OBSTACLE_STATE
@@ -25,7 +26,7 @@ def standing_gap(vx: float, **lp) -> float:
     the least gap to it of the rollout (v, w) = (0, 0) over 3 s (gaps are exact below 1.6 m)."""
     planner = LocalPlanner(LocalPlannerConfig(**lp), RobotConfig(), open_grid())
     dyn = np.zeros(1, OBSTACLE_STATE)
-    dyn[0] = (6.5, 10.0, vx, 0.0, 0.4, 0.0)
+    dyn[SQUARE][0] = (6.5, 10.0, vx, 0.0, 0.4)
     cands, _ = planner.rollouts((5.0, 10.0, 0.0, 0.0, 0.0), dyn)
     c = cands[(cands["v"] == 0.0) & (cands["w"] == 0.0)][0]
     return float(c["dynamic_gap"])

@@ -14,6 +14,7 @@ import pytest
 import reference as ref
 from hypothesis import given
 from hypothesis import strategies as st
+from reference_world import SQUARE
 
 from eadfa_cli.config import RobotConfig
 from eadfa_cli.errors import NoPathFound
@@ -111,7 +112,7 @@ def squares(draw, grid):
     vy = [draw(st.floats(-0.5, 0.5)) for _ in range(k)]
     out = np.zeros(k, OBSTACLE_STATE)
     for i in range(k):
-        out[i] = (xs[i], ys[i], vx[i], vy[i], 0.4)
+        out[SQUARE][i] = (xs[i], ys[i], vx[i], vy[i], 0.4)
     return out
 
 

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from reference_world import SQUARE
 
 from eadfa_cli import registry
 from eadfa_cli.config import LocalPlannerConfig, RecoveryConfig, RobotConfig, Scenario
@@ -31,7 +32,7 @@ def room(n=10):
 def squares(*rows):
     out = np.zeros(len(rows), OBSTACLE_STATE)
     for i, r in enumerate(rows):
-        out[i] = (*r, 0.0)
+        out[SQUARE][i] = r
     return out
 
 

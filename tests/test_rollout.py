@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import reference_dwa as ref
 from conftest import random_occ
+from reference_world import SQUARE
 
 from eadfa_cli.kernels import clearance as cl
 from eadfa_cli.kernels import rollout as ro
@@ -24,7 +25,7 @@ def squares(obstacles):
     """(x, y, vx, vy, half) tuples as the kernels' OBSTACLE_STATE array."""
     out = np.zeros(len(obstacles), OBSTACLE_STATE)
     for i, o in enumerate(obstacles):
-        out[i] = tuple(o)
+        out[SQUARE][i] = tuple(o)
     return out
 
 

@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 import reference_step as ref
+from reference_world import SQUARE
 
 from eadfa_cli.config import LocalPlannerConfig, RobotConfig
 from eadfa_cli.kernels.layouts import CANDIDATE, OBSTACLE_STATE, REASONS, SCORING, one
@@ -126,9 +127,9 @@ def test_occupancy_counts_blocked_neighbours_outside_cells_and_moving_squares():
     assert occupancy(occ, 1.0, 0.0, 0.0, 5.5, 5.5, NO_SQUARES) == 3 / 8
     assert occupancy(occ, 1.0, 0.0, 0.0, 0.5, 0.5, NO_SQUARES) == 5 / 8  # corner cell: 5 neighbours outside
     sq = np.zeros(1, OBSTACLE_STATE)
-    sq[0] = (4.5, 5.5, 0.0, 0.0, 0.4)  # overlaps the west neighbour (4, 5) only
+    sq[SQUARE][0] = (4.5, 5.5, 0.0, 0.0, 0.4)  # overlaps the west neighbour (4, 5) only
     assert occupancy(occ, 1.0, 0.0, 0.0, 5.5, 5.5, sq) == 4 / 8
-    sq[0] = (3.5, 5.5, 0.0, 0.0, 0.4)  # 0.1 m clear of it: the square overlaps no neighbour
+    sq[SQUARE][0] = (3.5, 5.5, 0.0, 0.0, 0.4)  # 0.1 m clear of it: the square overlaps no neighbour
     assert occupancy(occ, 1.0, 0.0, 0.0, 5.5, 5.5, sq) == 3 / 8
 
 
@@ -249,7 +250,7 @@ def test_kernels_match_the_readable_twin_on_random_steps(sets):
         k = int(rng.integers(0, 4))
         dyn = np.zeros(k, OBSTACLE_STATE)
         for j in range(k):  # squares near the robot, some on top of it: then nothing is admissible
-            dyn[j] = (state[0] + rng.uniform(-1.5, 1.5), state[1] + rng.uniform(-1.5, 1.5),
+            dyn[SQUARE][j] = (state[0] + rng.uniform(-1.5, 1.5), state[1] + rng.uniform(-1.5, 1.5),
                       rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4), 0.4)
         goal = (state[0] + rng.uniform(-4, 4), state[1] + rng.uniform(-4, 4))
         target = (float(scn.goal[0]), float(scn.goal[1]))

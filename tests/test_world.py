@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 import reference_world as ref
+from reference_world import SQUARE
 
 from eadfa_cli.config import ObstacleConfig, SimConfig
 from eadfa_cli.kernels.layouts import OBSTACLE_STATE
@@ -101,7 +102,7 @@ def test_disc_gaps_to_walls_border_and_squares():
     occ = np.zeros((10, 10), np.uint8)
     occ[5, 7] = 1  # square [7, 8] x [5, 6]
     sq = np.zeros(1, OBSTACLE_STATE)
-    sq[0] = (2.0, 2.0, 0.0, 0.0, 0.4)
+    sq[SQUARE][0] = (2.0, 2.0, 0.0, 0.0, 0.4)
     disc = (0.4, np.zeros((0, 2)), 0.4)
     buf = np.zeros((0, 2))
     gs, gd = footprint_gaps(occ, 1.0, 0.0, 0.0, *disc, 6.0, 5.5, 0.0, sq, buf)
