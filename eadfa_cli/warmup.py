@@ -128,6 +128,17 @@ def _control_step() -> None:
         stepper.step((2.5, 2.5), 1, (2.5, 2.5))
     obstacles.track(np.arange(3) * scn.local_planner.dt)
     obstacles.position(0, 0.0)
+    from dataclasses import replace
+
+    from .sim.perturb import motion_warp  # perturbed true motion (sim.motion_stop / motion_speed)
+
+    warped = replace(obstacles, warp=motion_warp(scn.sim.model_copy(update={"motion_stop": 0.5}), 0, 1, 10.0))
+    Stepper(planner, grid, warped, 0.5, 0.5, 0.0, 2, scn.sim.pause_radius).step((2.5, 2.5), 1, (2.5, 2.5))
+    warped.track(np.arange(3) * scn.local_planner.dt)
+    warped.position(0, 0.0)
+    from .kernels.geometry import point_clearance  # a recovery's free directions (sim/recovery.py)
+
+    point_clearance(grid.occ, 1.0, 0.0, 0.0, 0.5, 0.5, 1.0)
     from .kernels.geometry import segment_clearance  # the local goal's line of sight (sim/goals.py)
 
     segment_clearance(grid.occ, 1.0, 0.0, 0.0, 0.5, 0.5, 2.5, 2.5, 1e-6, 1e-6)
@@ -144,7 +155,8 @@ UNITS: dict[str, Unit] = {u.name: u for u in (
          _line_of_sight),
     Unit("control-step", ("rollout.dwa_rollouts", "rollout.combine_footprints", "scoring.assess", "scoring.choose",
                           "world.advance", "world.obstacle_states", "world.obstacle_track", "world.obstacle_position",
-                          "geometry.segment_clearance"),
+                          "world.advance_warped", "world.warped_states", "world.warped_track", "world.obstacle_clock",
+                          "geometry.segment_clearance", "geometry.point_clearance"),
          "geometry", 14.0, _control_step),
     Unit("astar-large", ("astar._astar_general",), "astar-large", 3.5, _astar_large),
 )}
