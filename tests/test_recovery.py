@@ -214,3 +214,14 @@ def test_a_robot_wedged_by_a_parked_square_records_why_it_stands():
     assert during.any() and np.all(s["chosen"][during] == -2) and np.all(s["v"][during] == 0.0)
     assert math.cos(s["theta"][during][-1] - math.pi) > math.cos(math.radians(15.0))  # facing west, within 15 deg
     assert run.metrics.collisions.static == 0 and run.metrics.collisions.dynamic == 0
+
+
+def test_render_step_names_the_behaviour_that_commanded_a_step():
+    from eadfa_cli.render.run import recovery_at, recovery_note
+
+    ev = {"t": 0.1, "kind": "recovery", "behaviour": "rotate", "trigger": "stuck", "t_end": 0.3, "result": "done"}
+    record = {"steps": {"t": np.array([0.0, 0.1, 0.2, 0.3]), "chosen": np.array([4, -2, -2, 7])},
+              "events": [{"t": 0.05, "kind": "stuck"}, ev]}
+    assert [recovery_at(record, k) for k in range(4)] == [None, ev, ev, None]
+    assert recovery_note(ev, 0.0, math.radians(30.0)).startswith(
+        "recovery: behaviour 'rotate' (trigger stuck, t 0.1-0.3 s, done) sent v = 0.00 m/s, w = 30 deg/s")
