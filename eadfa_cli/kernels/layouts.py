@@ -39,8 +39,11 @@ CANDIDATE = np.dtype([
 ])
 
 #: A moving obstacle's state at one time: centre (m), velocity (m/s), half of the square's side (m);
-#: ``disc``: a round obstacle, ``half`` its radius (then ``half`` bounds it as a square does).
-OBSTACLE_STATE = np.dtype([("x", F8), ("y", F8), ("vx", F8), ("vy", F8), ("half", F8), ("disc", B1)])
+#: ``disc``: a round obstacle, ``half`` its radius (then ``half`` bounds it as a square does);
+#: ``grow`` (m/s): how fast the half side (a disc's radius) grows with the rollout time in a
+#: prediction (a predictor's uncertainty; 0 for the obstacle as it is).
+OBSTACLE_STATE = np.dtype([("x", F8), ("y", F8), ("vx", F8), ("vy", F8), ("half", F8), ("disc", B1),
+                           ("grow", F8)])
 
 #: A moving obstacle's motion (SPEC §6). ``kind`` 0 linear, 1 pingpong, 2 waypoints. Its polyline
 #: is ``n_points`` rows of ``LEG`` from row ``first_leg`` (pingpong: a, b, a; looping waypoints:

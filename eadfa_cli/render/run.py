@@ -21,10 +21,9 @@ def step_state(record: dict, k: int):
 def recorded_obstacles(record: dict, scn):
     """The run's moving obstacles, rebuilt from its config and seed (positions are a pure
     function of time, so they are the run's own)."""
-    from ..obstacles import build_obstacles
+    from ..sim.perturb import true_obstacles
 
-    sim = scn.sim
-    return build_obstacles(scn.obstacles, record["seed"], sim.jitter, sim.jitter_pos, sim.jitter_speed)
+    return true_obstacles(scn, int(record["seed"]))
 
 
 class Replay:
@@ -71,6 +70,31 @@ class Replay:
 def explain_step(record: dict, scn, grid, k: int):
     """Re-evaluate step k exactly as the run did: (Decision, Explanation, trajectories)."""
     return Replay(record, scn, grid).explain(k)
+
+
+def recovery_at(record: dict, k: int) -> dict | None:
+    """The recovery event whose behaviour commanded step k (``[recovery]``), else None: step k's
+    recorded ``chosen`` is ``sim.recovery.RECOVERY_CHOICE`` and its start time lies in the
+    behaviour's [t, t_end)."""
+    from ..sim.recovery import RECOVERY_CHOICE
+
+    s = record["steps"]
+    if int(s["chosen"][k]) != RECOVERY_CHOICE:
+        return None
+    t = float(s["t"][k])
+    for ev in record["events"]:
+        if ev["kind"] == "recovery" and ev["t"] - 1e-9 <= t < ev["t_end"] + 1e-9:
+            return ev
+    return None
+
+
+def recovery_note(ev: dict, v: float, w: float) -> str:
+    """One line on a recovery step: which behaviour, why, when, how it ended."""
+    import math
+
+    return (f"recovery: behaviour {ev['behaviour']!r} (trigger {ev['trigger']}, t {ev['t']:.1f}-{ev['t_end']:.1f} s, "
+            f"{ev['result']}) sent v = {v:.2f} m/s, w = {math.degrees(w):.0f} deg/s; the DWA's candidates "
+            f"below were not used at this step")
 
 
 def replan_events(record: dict) -> list[dict]:

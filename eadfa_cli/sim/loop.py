@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -15,13 +16,13 @@ from ..global_planner import plan
 from ..local_planner import LocalPlanner
 from ..maps import clearance_field
 from ..metrics import RunMetrics, run_metrics
-from ..obstacles import build_obstacles
 from ..types import Grid
 from ..warmup import ensure, units_for
 from .clocks import ProgressClocks
 from .contacts import ContactCounter
 from .goals import LocalGoalTracker, grid_with_obstacles
-from .perturb import obstacle_sensor, start_pose
+from .perturb import obstacle_sensor, start_pose, true_obstacles
+from .recovery import RecoveryContext, RecoveryController, StillWatch, moving_within
 from .stepper import Stepper
 
 
@@ -61,7 +62,7 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
     x, y, heading_jitter = start_pose(sim, scn.start, seed)  # the start itself unless sim.jitter_start_* > 0
     result = plan(grid, (x, y), scn.goal, scn.global_planner, robot, field=field_, map_cfg=scn.map)
     target = (float(scn.goal[0]), float(scn.goal[1]))
-    obstacles = build_obstacles(scn.obstacles, seed, sim.jitter, sim.jitter_pos, sim.jitter_speed)
+    obstacles = true_obstacles(scn, seed)  # jittered by the seed; perturbed clocks with sim.motion_*
     planner = LocalPlanner(lp_cfg, robot, grid, field_)
 
     def replanner(px, py, dyn):
@@ -87,6 +88,20 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
     events: list[dict] = []
     outcome = "timeout"
     k_before = tracker.k
+    watch = StillWatch(scn.recovery, lp_cfg.dt)  # the "stuck" events, in every run
+    reach = robot.v_max * lp_cfg.predict_time  # how far the rollouts look: a moving square within it pauses no-progress
+
+    def recovery_replan(px, py, t):
+        if not tracker.can_replan() or not tracker.replan(px, py, t, stepper.dyn, "recovery", events):
+            return False
+        clocks.restart(px, py)
+        return True
+
+    recovery = RecoveryController(scn.recovery, planner, robot, recovery_replan) if scn.recovery.behaviours else None
+
+    def context(trigger, seen, goal):
+        return RecoveryContext(stepper.t, (stepper.x, stepper.y, stepper.theta, stepper.v, stepper.w), goal, seen,
+                               stepper.gaps, trigger, robot, lp_cfg.dt, recovery)
     while stepper.steps < n_steps_max:
         if d_target < lp_cfg.goal_tolerance:
             outcome = "reached"
@@ -100,8 +115,20 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
         else:
             goal = target
         k = tracker.k
-        gap_static, gap_dynamic = stepper.step(goal, k, target)
+        command = seen = None
+        if recovery is not None:  # a behaviour starts (stuck, oscillating) or goes on; its command replaces the DWA's
+            seen = stepper.sensed()
+            recovery.trigger(t, watch, partial(context, seen=seen, goal=goal), events)
+            if recovery.running:
+                command = recovery.command(context(recovery.active[2]["trigger"], seen, goal), watch)
+        gap_static, gap_dynamic = stepper.step(goal, k, target, command, seen)
         x, y, t = stepper.x, stepper.y, stepper.t
+        watch.push(x, y, stepper.w)
+        watch.progress(t, goal, math.hypot(goal[0] - x, goal[1] - y), moving_within(stepper.dyn, x, y, reach))
+        if d_target >= lp_cfg.goal_tolerance:
+            ev = watch.stuck_event(t, x, y, gap_static, gap_dynamic, stepper.dyn, robot.safety_distance)
+            if ev is not None:
+                events.append(ev)
         events += contacts.update(t, x, y, stepper.v, gap_static, gap_dynamic)
         if sim.stop_on_collision and contacts.in_contact:
             outcome = "collision"
@@ -119,6 +146,8 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
                     continue
             outcome = stuck
             break
+    if recovery is not None and recovery.running:  # the run ended (reached, a clock, the time limit) during one
+        recovery.active[2].update(result="interrupted", t_end=stepper.t)
     compute_s = time.perf_counter() - t_wall0
     record = stepper.filled()
     final = (stepper.x, stepper.y, stepper.theta)
