@@ -311,11 +311,13 @@ def _compile_in_workers(units: list[str], jobs: int) -> dict[str, float]:
     return done
 
 
-def ensure(units: Iterable[str], jobs: int = 1) -> dict[str, tuple[str, float]]:
+def ensure(units: Iterable[str], jobs: int = 1, load: bool = True) -> dict[str, tuple[str, float]]:
     """Load or compile the kernels of ``units``, each unit once per process. With ``jobs > 1``
     and more than one cold unit, the cold ones compile at once in up to ``jobs`` forked worker
     processes (Linux; elsewhere one after the other here), which leave their machine code in
-    numba's cache for this process to load.
+    numba's cache for this process to load. ``load=False``: only fill the cache (a process whose
+    work runs in other processes, such as a sweep's parent): warm units are left alone, and what
+    the workers compiled is not loaded here.
 
     Returns, for each unit done now, ("compiled" or "loaded", seconds): a unit compiled by a
     worker reports the worker's compile time."""
@@ -331,6 +333,10 @@ def ensure(units: Iterable[str], jobs: int = 1) -> dict[str, tuple[str, float]]:
         by_worker = _compile_in_workers(sorted(compiling), jobs)
     report = {}
     for name in todo:
+        if not load and (name not in compiling or name in by_worker):
+            if name in by_worker:
+                report[name] = ("compiled", by_worker[name])
+            continue
         t0 = time.perf_counter()
         UNITS[name].warm()
         seconds = time.perf_counter() - t0

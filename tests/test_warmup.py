@@ -51,6 +51,35 @@ def test_cold_says_what_would_compile_and_the_note_appears_only_then(tmp_path):
     assert err and not any("compiling" in line for line in err) and all(" loaded in " in line for line in err)
 
 
+LOAD_PROBE = """
+import json
+from eadfa_cli import warmup
+from eadfa_cli.kernels.field import square_distance_sq
+from eadfa_cli.kernels.stages import path_shape
+report = warmup.ensure({units!r}, jobs=2, load=False)
+print(json.dumps({{"report": report, "cold": warmup.cold({units!r}),
+                   "loaded": [len(k.signatures) for k in (path_shape, square_distance_sq)]}}))
+"""
+
+
+def test_load_false_fills_the_cache_and_loads_nothing_here(tmp_path):
+    """A sweep's parent with workers: it compiles what is cold (in forked workers) and loads
+    nothing itself; with a warm cache it does nothing at all."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba-cache")}
+
+    def probe():
+        r = subprocess.run([sys.executable, "-c", LOAD_PROBE.format(units=list(SMALL))], capture_output=True,
+                           text=True, cwd=ROOT, timeout=300, env=env)
+        assert r.returncode == 0, r.stderr
+        return json.loads(r.stdout.splitlines()[-1])
+
+    cold = probe()
+    assert sorted(cold["report"]) == sorted(SMALL) and all(how == "compiled" for how, _ in cold["report"].values())
+    assert cold["cold"] == [] and cold["loaded"] == [0, 0]  # compiled by the workers, not loaded here
+    warm = probe()
+    assert warm == {"report": {}, "cold": [], "loaded": [0, 0]}
+
+
 def test_estimate_is_the_longest_worker_when_the_costliest_group_goes_first(monkeypatch):
     monkeypatch.setattr(warmup, "_can_fork", lambda: True)
     monkeypatch.setattr(warmup, "NUMBA_START_S", 0.5)

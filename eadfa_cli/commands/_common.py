@@ -120,17 +120,18 @@ def print_list(kind: str, as_json: bool = False) -> int:
 # kernels
 
 
-def prepare_kernels(units, jobs: int | None = None) -> None:
+def prepare_kernels(units, jobs: int | None = None, load: bool = True) -> None:
     """Load or compile the kernels ``units`` (``warmup.py``) before the command's work. When some
     must compile (numba's cache is cold for them: the first run after an install or an upgrade),
     say so first: ``eadfa: compiling kernels, once, ~N s``; the cold ones compile in parallel
-    processes (``jobs``, default: every core)."""
+    processes (``jobs``, default: every core). ``load=False``: only compile what is cold, for
+    work that runs in other processes."""
     from .. import warmup
 
     jobs = warmup.default_jobs() if jobs is None else jobs
     todo = warmup.cold(units)
     if todo:
         note(f"compiling kernels, once, ~{warmup.estimate_s(todo, jobs)} s")
-    report = warmup.ensure(units, jobs=jobs)
+    report = warmup.ensure(units, jobs=jobs, load=load)
     for name, (how, seconds) in report.items():
         info(f"kernels {name}: {how} in {seconds:.2f} s")

@@ -95,7 +95,8 @@ def sweep(
         from ..loading import load_scenario
         from ..warmup import units_for
 
-        prepare_kernels(units_for(load_scenario(None)[0], loop=True), jobs)
+        # with workers, this process runs nothing: it only fills the cache the fork server loads from
+        prepare_kernels(units_for(load_scenario(None)[0], loop=True), jobs, load=jobs == 1)
     progress = None
     if not quiet:
         from rich.console import Console
