@@ -183,6 +183,11 @@ def run_cases(request, tmp_path_factory, cases: list, test_name: str = "test_bad
         jobs.append((cid, folder, argv))
 
     as_process = os.environ.get("EADFA_CORPUS_SUBPROCESS") == "1"
+    # every kernel compiled (a fresh clone) or loaded first: a case that reaches the control step
+    # would otherwise also print the first run's "compiling kernels" note beside its error line
+    from eadfa_cli import warmup
+
+    warmup.ensure(warmup.UNITS, jobs=warmup.default_jobs())
 
     def one(job):
         cid, folder, argv = job
