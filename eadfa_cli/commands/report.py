@@ -43,6 +43,15 @@ def report(
     from ._common import files_in, info, set_verbosity, wrote, wrote_since
 
     set_verbosity(quiet, verbose)
+    from ..errors import InputFileError
+    from ..io import check_output_dir, check_output_path
+
+    for d in out_dirs:  # every output checked before the first report is written
+        if not Path(d).is_dir():
+            raise InputFileError("no such sweep folder" if not Path(d).exists() else "is not a folder", source=d)
+        check_output_dir(d, "DIR", ("report.md", "verdicts.json"))
+    if reproduction is not None:
+        check_output_path(reproduction, "--reproduction")
     selected = None
     if metrics is not None:
         from ..metrics.catalogue import parse_selection

@@ -52,7 +52,7 @@ def generate(
     import json
 
     from ..errors import ConfigError
-    from ..io import atomic_write_text
+    from ..io import atomic_write_text, check_output_dir
     from ..scenes import write_ros_map
     from ..world import prepare_scenario, scene_world
     from ._common import info, prepare_kernels, print_list, set_verbosity, wrote
@@ -69,8 +69,7 @@ def generate(
     folder = Path(out)
     if (folder / "index.json").exists():
         raise ConfigError(f"{folder / 'index.json'} exists: choose another --out", source="--out")
-    if folder.exists() and not folder.is_dir():
-        raise ConfigError("is not a folder", source=str(folder))
+    check_output_dir(folder, "--out", ("index.json",))
     extra: dict = {"scene": {"kind": kind, "seed": seed}}
     if map_file:
         extra["map"] = {"file": str(Path(map_file).resolve())}
