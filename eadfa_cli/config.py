@@ -24,8 +24,19 @@ def _known(name: str, complaint) -> str:
     return name
 
 
+_NUMBERS = (int, float, int | None, float | None)
+
+
 class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid", validate_default=True, allow_inf_nan=False)
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_boolean_numbers(cls, v, info):
+        """``true`` is not a number (pydantic would read it as 1)."""
+        if isinstance(v, bool) and cls.model_fields[info.field_name].annotation in _NUMBERS:
+            raise ValueError("expected a number, got a boolean")
+        return v
 
 
 class MapConfig(_Model):

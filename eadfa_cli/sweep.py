@@ -10,6 +10,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import os
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,7 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError,
 
 from .bundled import bundled_configs, resolve_ref
 from .errors import ConfigError
-from .io import atomic_write_text
+from .io import atomic_write_text, finite_json
 from .loading import format_validation_error, read_config_file
 from .stats import summarise
 
@@ -54,6 +55,12 @@ class SweepConfig(BaseModel):
     grid: dict[str, list[Any]] = Field(default_factory=dict, description="dotted key -> values (product)")
     zip: dict[str, list[Any]] = Field(default_factory=dict, description="dotted key -> values (zipped)")
     _base_dir: Path | None = PrivateAttr(None)  # the sweep file's folder: scenario paths are relative to it
+    _source: str = PrivateAttr("")  # the sweep file, for messages
+
+    @property
+    def source(self) -> str:
+        """The file the sweep was read from ('' when built in code)."""
+        return self._source
 
     def scenario_ref(self, entry: str) -> str:
         """Where a ``scenarios`` entry is read from: a bundled name as it is; a file path relative to
@@ -93,6 +100,7 @@ def load_sweep(ref: str) -> SweepConfig:
     except ValidationError as exc:
         raise ConfigError(format_validation_error(exc, SweepConfig, {}), source=str(path)) from None
     sw._base_dir = path.parent
+    sw._source = str(path)
     return sw
 
 
@@ -116,7 +124,31 @@ class Cell:
         return hashlib.sha256(blob.encode()).hexdigest()[:12]
 
 
+#: a sweep of more runs than this is refused before any is listed (cells x runs)
+MAX_SWEEP_RUNS = 100_000
+
+
+def count_cells(sw: SweepConfig) -> int:
+    """How many cells ``cells(sw)`` lists, from the lengths of its lists alone."""
+    n = len(sw.scenarios) * len(sw.planners)
+    for vals in sw.grid.values():
+        n *= len(vals)
+    return n * (len(next(iter(sw.zip.values()))) if sw.zip else 1)
+
+
+def check_sweep_size(sw: SweepConfig) -> int:
+    """The number of runs of ``sw``; a ``ConfigError`` when it is over ``MAX_SWEEP_RUNS`` (counted,
+    never listed: a grid of 10^7 cells is refused at once)."""
+    n_cells = count_cells(sw)
+    total = n_cells * sw.runs
+    if total > MAX_SWEEP_RUNS:
+        raise ConfigError(f"{total} runs ({n_cells} cells x {sw.runs} runs each) is more than the limit of "
+                          f"{MAX_SWEEP_RUNS}: split the sweep", source=sw.source or None)
+    return total
+
+
 def cells(sw: SweepConfig) -> list[Cell]:
+    check_sweep_size(sw)
     grid_keys = list(sw.grid)
     grid_vals = [sw.grid[k] for k in grid_keys]
     zip_keys = list(sw.zip)
@@ -211,7 +243,8 @@ def parse_runs(data: bytes) -> tuple[dict[str, dict], int]:
 
 
 def read_done(path: Path) -> dict[str, dict]:
-    """Finished runs in runs.jsonl by run_id; a torn last line is cut off the file."""
+    """Finished runs in runs.jsonl by run_id: a record of an error is not finished (``--resume``
+    runs it again). A torn last line is cut off the file."""
     if not path.exists():
         return {}
     data = path.read_bytes()
@@ -219,31 +252,46 @@ def read_done(path: Path) -> dict[str, dict]:
     if good_end != len(data):  # cut the torn tail so appends start on a fresh line
         with path.open("r+b") as f:
             f.truncate(good_end)
-    return done
+    return {k: r for k, r in done.items() if not r.get("error")}
 
 
 def run_sweep(sw: SweepConfig, out_dir: Path, jobs: int, resume: bool, dask: str | None = None,
-              on_done: Callable[[dict], None] | None = None) -> list[dict]:
-    out_dir.mkdir(parents=True, exist_ok=True)
+              on_done: Callable[[dict], None] | None = None, *, validate: bool = True,
+              force: bool = False, on_start: Callable[[int, int], None] | None = None) -> list[dict]:
+    """Run what is missing of ``sw`` into ``out_dir`` (``resume``: continue its runs.jsonl; a
+    record of an error is run again). ``validate``: check every cell's configuration first
+    (``sweepguard.validate_sweep``; pass False when already done). ``force``: resume even when
+    the folder's sweep.json holds another configuration. The folder is locked while it runs.
+    ``on_start(runs done, runs in all)`` is called once every check has passed, before the first run."""
+    from .sweepguard import check_resume, folder_lock, validate_sweep
+
     runs_path = out_dir / "runs.jsonl"
     meta = out_dir / "sweep.json"
     specs = run_specs(sw)
     if runs_path.exists() and not resume:
         raise ConfigError(f"{runs_path} exists: pass --resume to continue it, or choose another --out")
-    done = read_done(runs_path) if resume else {}
-    wanted = {s.run_id for s in specs}
-    todo = [s for s in specs if s.run_id not in done]
-    from .provenance import source_commit
+    if validate:
+        validate_sweep(sw)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with folder_lock(out_dir):
+        if resume:
+            check_resume(sw, out_dir, force)
+        done = read_done(runs_path) if resume else {}
+        wanted = {s.run_id for s in specs}
+        todo = [s for s in specs if s.run_id not in done]
+        if on_start:
+            on_start(len(specs) - len(todo), len(specs))
+        from .provenance import source_commit
 
-    atomic_write_text(meta, json.dumps({"sweep": sw.model_dump(mode="json"), "runs": len(specs),
-                                        "commit": source_commit()}, indent=2))
-    with runs_path.open("a", encoding="utf-8") as f:
-        for rec in _executor(todo, jobs, dask):
-            f.write(json.dumps(rec) + "\n")
-            f.flush()
-            done[rec["run_id"]] = rec
-            if on_done:
-                on_done(rec)
+        atomic_write_text(meta, finite_json({"sweep": sw.model_dump(mode="json"), "runs": len(specs),
+                                             "commit": source_commit(), "pid": os.getpid()}, indent=2))
+        with runs_path.open("a", encoding="utf-8") as f:
+            for rec in _executor(todo, jobs, dask):
+                f.write(finite_json(rec) + "\n")
+                f.flush()
+                done[rec["run_id"]] = rec
+                if on_done:
+                    on_done(rec)
     return [done[s.run_id] for s in specs if s.run_id in done and s.run_id in wanted]
 
 

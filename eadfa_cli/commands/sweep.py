@@ -30,6 +30,9 @@ import typer
 from ._common import Quiet, Verbose, complete
 
 FORMATS = ("table", "csv", "json", "markdown", "latex")
+#: the files a sweep writes in its --out folder (and those of --report): checked before the first run
+OUT_FILES = ("runs.jsonl", "sweep.json", "cells.json")
+REPORT_FILES = ("report.md", "verdicts.json")
 
 
 def sweep(
@@ -44,7 +47,10 @@ def sweep(
                                                                       "cores).")] = None,
     out: Annotated[str | None, typer.Option(metavar="DIR", help="Output folder (default: out/sweeps/NAME).")] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Continue OUT/runs.jsonl: run only what is "
-                                                          "missing.")] = False,
+                                                          "missing (and the runs that ended in an "
+                                                          "error).")] = False,
+    force: Annotated[bool, typer.Option("--force", help="With --resume: continue even though the sweep's "
+                                                        "configuration changed since OUT/sweep.json.")] = False,
     dask: Annotated[str | None, typer.Option(metavar="ADDRESS", help="A Dask distributed scheduler to run "
                                                                      "on.")] = None,
     fmt: Annotated[str, typer.Option("--format", metavar="FORMAT", help="table | csv | json | markdown | "
@@ -61,7 +67,8 @@ def sweep(
     import os
 
     from ..errors import ConfigError
-    from ..sweep import aggregate, load_sweep, run_specs, run_sweep
+    from ..sweep import aggregate, check_sweep_size, load_sweep, run_sweep
+    from ..sweepguard import validate_sweep
     from ._common import info, prepare_kernels, print_list, set_verbosity, wrote
 
     set_verbosity(quiet, verbose)
@@ -86,11 +93,17 @@ def sweep(
         robot_override(robot)  # a known name, or a one-line error
         sw = sw.model_copy(update={"base": {**sw.base, "robot.model": robot}})
     out_dir = Path(out or Path("out") / "sweeps" / sw.name)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise ConfigError("--out must be a folder", source=str(out_dir))
-    total = len(run_specs(sw))
+    from ..io import check_output_dir
+
+    check_output_dir(out_dir, "--out", OUT_FILES + (REPORT_FILES if report else ()))
+    if force and not resume:
+        raise ConfigError("--force only applies with --resume", source="--force")
+    total = check_sweep_size(sw)
     jobs = jobs or os.cpu_count() or 1
     info(f"sweep {sw.name}: {total} runs, {jobs} worker(s){', dask ' + dask if dask else ''}; out {out_dir}")
+    if (out_dir / "runs.jsonl").exists() and not resume:
+        raise ConfigError(f"{out_dir / 'runs.jsonl'} exists: pass --resume to continue it, or choose another --out")
+    info(f"checked the configuration of {validate_sweep(sw)} cells")
     if dask is None:  # the workers fork from a process that loads the kernels: compile them first, once
         from ..loading import load_scenario
         from ..warmup import units_for
@@ -110,33 +123,30 @@ def sweep(
         nonlocal failed
         if not rec.get("reached"):
             failed += 1
-        if progress is not None:
+        if progress is not None and task is not None:
             progress.update(task, advance=1, failed=failed)
 
-    if progress is not None:
-        progress.start()
-        task = progress.add_task("runs", total=total, failed=0)
-        already = 0
-        runs_path = out_dir / "runs.jsonl"
-        if resume and runs_path.exists():
-            from ..sweep import read_done
-
-            already = len(read_done(runs_path))
-        progress.update(task, completed=min(already, total))
-    try:
-        records = run_sweep(sw, out_dir, jobs, resume, dask, on_done)
-    finally:
+    def on_start(already, total):  # every check passed: the bar appears with the first run
+        nonlocal task
         if progress is not None:
+            progress.start()
+            task = progress.add_task("runs", total=total, failed=0)
+            progress.update(task, completed=already)
+
+    task = None
+    try:
+        records = run_sweep(sw, out_dir, jobs, resume, dask, on_done, validate=False, force=force,
+                            on_start=on_start)
+    finally:
+        if progress is not None and task is not None:
             progress.stop()
     rows = aggregate(records, sw)
     wrote(out_dir / "runs.jsonl", f"{len(records)} runs")
     wrote(out_dir / "sweep.json", "the sweep config")
-    _emit(rows, fmt, sw, selected)
-    import json
+    from ..io import atomic_write_text, finite_json
 
-    from ..io import atomic_write_text
-
-    atomic_write_text(out_dir / "cells.json", json.dumps({"sweep": sw.model_dump(mode="json"), "cells": rows}))
+    # the files first, stdout last: a reader that closes the pipe early (| head) loses no file
+    atomic_write_text(out_dir / "cells.json", finite_json({"sweep": sw.model_dump(mode="json"), "cells": rows}))
     wrote(out_dir / "cells.json", f"{len(rows)} cells")
     if report:
         from ..report import write_report
@@ -144,6 +154,7 @@ def sweep(
 
         before = files_in(out_dir)
         wrote_since(out_dir, before, first=write_report(out_dir, selected))
+    _emit(rows, fmt, sw, selected)
     return 0
 
 
