@@ -25,6 +25,21 @@ def _known(name: str, complaint) -> str:
 
 
 _NUMBERS = (int, float, int | None, float | None)
+#: ranges that keep a run's memory and time bounded: distances (m), times (s), speeds (m/s)
+FAR, LONG, FAST = 1e6, 1e6, 1000.0
+MAX_MAP_CELLS = 1_000_000_000
+#: control steps of a run (sim.max_time / local_planner.dt) and rollout steps of a control step
+#: (candidates x predict_time / dt): beyond these a run could not finish in any reasonable time
+MAX_RUN_STEPS = 1_000_000
+MAX_ROLLOUT_WORK = 50_000_000
+
+
+def _coordinates(points, what: str, limit: float = FAR):
+    """Finite coordinates within +-``limit`` m (a map is never wider: the memory guard)."""
+    for p in points:
+        for c in p:
+            if not math.isfinite(c) or abs(c) > limit:
+                raise ValueError(f"{what} coordinates must be finite numbers within +-{limit:g}, got {c!r}")
 
 
 class _Model(BaseModel):
@@ -59,7 +74,13 @@ class MapConfig(_Model):
                                                        "count as blocked")
     image_threshold: float = Field(0.5, gt=0, lt=1, description="image maps: grey level (0..1) below which a pixel "
                                                                 "is blocked")
-    max_cells: int = Field(50_000_000, gt=0, description="refuse maps with more cells than this (memory guard)")
+    @field_validator("origin")
+    @classmethod
+    def _origin(cls, v):
+        _coordinates([v], "map.origin")
+        return v
+
+    max_cells: int = Field(50_000_000, gt=0, le=MAX_MAP_CELLS, description="refuse maps with more cells than this (memory guard)")
 
 
 class RobotConfig(_Model):
@@ -71,12 +92,12 @@ class RobotConfig(_Model):
                           "a simple polygon around (0, 0); replaces radius (empty or absent: a disc)")
     cover_circles: int = Field(0, ge=0, le=8, description="circles the rollouts check a polygon footprint with "
                                                           "(0: chosen from its shape)")
-    safety_distance: float = Field(0.75, gt=0, description="m; d_safe of the paper (Table 6)")
-    v_min: float = Field(0.0, ge=0, description="m/s; the lowest linear speed")
-    v_max: float = Field(0.8, gt=0, description="m/s; the highest linear speed (paper Table 6)")
+    safety_distance: float = Field(0.75, gt=0, le=100.0, description="m; d_safe of the paper (Table 6)")
+    v_min: float = Field(0.0, ge=0, le=100.0, description="m/s; the lowest linear speed")
+    v_max: float = Field(0.8, gt=0, le=100.0, description="m/s; the highest linear speed (paper Table 6)")
     w_max_deg: float = Field(40.0, gt=0, le=720, description="deg/s; the highest turn rate, either way")
-    a_v: float = Field(0.2, gt=0, description="m/s^2; linear acceleration limit")
-    a_w_deg: float = Field(50.0, gt=0, description="deg/s^2; angular acceleration limit")
+    a_v: float = Field(0.2, gt=0, le=1000.0, description="m/s^2; linear acceleration limit")
+    a_w_deg: float = Field(50.0, gt=0, le=100_000.0, description="deg/s^2; angular acceleration limit")
 
     @model_validator(mode="after")
     def _speeds(self):
@@ -95,6 +116,7 @@ class RobotConfig(_Model):
         from .footprint import polygon_problem
 
         if v:
+            _coordinates(v, "footprint", 100.0)
             problem = polygon_problem(v)
             if problem:
                 raise ValueError(f"the footprint {problem}")
@@ -104,8 +126,8 @@ class RobotConfig(_Model):
 class LocalPlannerConfig(_Model):
     dt: float = Field(0.1, gt=0, le=1.0, description="s, control cycle (paper Table 6)")
     predict_time: float = Field(3.0, gt=0, le=30.0, description="s, rollout horizon (paper Table 6)")
-    v_res: float = Field(0.01, gt=0, description="m/s, speed sampling resolution")
-    w_res_deg: float = Field(1.0, gt=0, description="deg/s, turn-rate sampling resolution")
+    v_res: float = Field(0.01, ge=1e-4, le=100.0, description="m/s, speed sampling resolution")
+    w_res_deg: float = Field(1.0, ge=1e-3, le=1000.0, description="deg/s, turn-rate sampling resolution")
     v_samples: int = Field(21, ge=2, le=1001, description="at most this many speeds per window (coarser than v_res "
                                                           "when the window is wide)")
     w_samples: int = Field(41, ge=3, le=2001, description="at most this many turn rates per window")
@@ -121,7 +143,7 @@ class LocalPlannerConfig(_Model):
                                "refused, braking is checked against its minimum gap) | trajectory (the minimum "
                                "gap along the rollout)")
     saturation: bool = Field(True, description="cap the safety term's distance: dist = min(dist, k_sat * d_safe)")
-    k_sat: float = Field(2.0, gt=0, description="saturation multiple of d_safe: d_sat = k_sat * d_safe (paper: 2)")
+    k_sat: float = Field(2.0, gt=0, le=1000.0, description="saturation multiple of d_safe: d_sat = k_sat * d_safe (paper: 2)")
     saturation_reference: Literal["cell-centre", "gap"] = Field(
         "cell-centre", description="what k_sat * d_safe is measured to: cell-centre (the paper's distances, to "
                                    "obstacle cell centres: the gap saturates at k_sat * d_safe - radius - res/2) | "
@@ -140,7 +162,7 @@ class LocalPlannerConfig(_Model):
     initial_heading: Literal["path", "fixed", "target"] = Field(
         "path", description="the start heading: path (the bearing to the first transition point) | fixed "
                             "(initial_heading_deg) | target (the bearing to the Target)")
-    initial_heading_deg: float = Field(0.0, description="deg, the start heading for initial_heading = fixed")
+    initial_heading_deg: float = Field(0.0, ge=-3600, le=3600, description="deg, the start heading for initial_heading = fixed")
     weighting: str = Field("adaptive-2", description="the safety-weight plugin: fixed | adaptive-1 | adaptive-2 | "
                                                      "adaptive-3, or an installed one (`eadfa plugins`)")
     weighting_params: dict[str, Any] = Field(default_factory=dict,
@@ -151,24 +173,24 @@ class LocalPlannerConfig(_Model):
                                       "(at each rollout's end)")
     replan: bool = Field(False, description="replan the global path from the current cell after a deadlock or no "
                                             "progress")
-    max_replans: int = Field(3, ge=0, description="at most this many replans per run")
+    max_replans: int = Field(3, ge=0, le=1000, description="at most this many replans per run")
     goal_visibility: bool = Field(False, description="advance past a transition point only if the next one is in "
                                                      "sight, and (with replan) replan once the local goal has been "
                                                      "out of sight for visibility_replan_after")
     replan_around_obstacles: bool = Field(False, description="replans treat the cells under the moving squares as "
                                                              "blocked")
-    visibility_replan_after: float = Field(2.0, gt=0, description="s; with goal_visibility and replan: how long the "
+    visibility_replan_after: float = Field(2.0, gt=0, le=LONG, description="s; with goal_visibility and replan: how long the "
                                                                   "local goal may be out of sight before a replan")
-    goal_tolerance: float = Field(0.2, gt=0, description="m; reached when closer than this to the Target")
-    switch_radius: float = Field(1.0, gt=0, description="cells; the local goal advances within this distance of it")
+    goal_tolerance: float = Field(0.2, gt=0, le=FAR, description="m; reached when closer than this to the Target")
+    switch_radius: float = Field(1.0, gt=0, le=FAR, description="cells; the local goal advances within this distance of it")
     goal_speed_cap: bool = Field(True, description="v <= sqrt(2 a_v d_goal) near the Target, and slow enough to "
                                                    "turn onto it")
     turn_in_place_deg: float | None = Field(None, gt=0, le=180,
                                             description="deg; slow to turn_speed while the local goal is this far off the "
                                                         "heading (unset: off)")
-    turn_speed: float = Field(0.1, ge=0, description="m/s; the speed limit while turning toward the local goal "
+    turn_speed: float = Field(0.1, ge=0, le=100.0, description="m/s; the speed limit while turning toward the local goal "
                                                      "(turn_in_place_deg)")
-    clearance_cap: float = Field(5.0, gt=0, description="m; obstacles farther than this do not change the safety "
+    clearance_cap: float = Field(5.0, gt=0, le=1000.0, description="m; obstacles farther than this do not change the safety "
                                                         "term")
 
     @field_validator("weights")
@@ -187,30 +209,30 @@ class LocalPlannerConfig(_Model):
 
 
 class SimConfig(_Model):
-    seed: int = Field(0, ge=0, description="recorded in every result; drives the jitter")
-    max_time: float = Field(600.0, gt=0, description="s, simulated time before the outcome 'timeout'")
-    wall_time_limit: float = Field(0.0, ge=0, description="s, wall-clock time per run (0: no limit)")
-    deadlock_time: float = Field(10.0, gt=0, description="s; deadlock: a net displacement below deadlock_dist over "
+    seed: int = Field(0, ge=0, le=2**63 - 1, description="recorded in every result; drives the jitter")
+    max_time: float = Field(600.0, gt=0, le=LONG, description="s, simulated time before the outcome 'timeout'")
+    wall_time_limit: float = Field(0.0, ge=0, le=LONG, description="s, wall-clock time per run (0: no limit)")
+    deadlock_time: float = Field(10.0, gt=0, le=LONG, description="s; deadlock: a net displacement below deadlock_dist over "
                                                          "this time")
-    deadlock_dist: float = Field(0.1, gt=0, description="m; see deadlock_time")
-    no_progress_time: float = Field(30.0, gt=0, description="s; no progress: no gain of no_progress_dist toward the "
+    deadlock_dist: float = Field(0.1, gt=0, le=FAR, description="m; see deadlock_time")
+    no_progress_time: float = Field(30.0, gt=0, le=LONG, description="s; no progress: no gain of no_progress_dist toward the "
                                                             "Target and no new point in this time")
-    no_progress_dist: float = Field(0.5, gt=0, description="m; see no_progress_time")
-    pause_radius: float = Field(1.5, ge=0, description="m; both clocks pause while a moving obstacle is this close")
-    moving_threshold: float = Field(0.05, ge=0, description="m/s; a contact begun at this speed or more is "
+    no_progress_dist: float = Field(0.5, gt=0, le=FAR, description="m; see no_progress_time")
+    pause_radius: float = Field(1.5, ge=0, le=FAR, description="m; both clocks pause while a moving obstacle is this close")
+    moving_threshold: float = Field(0.05, ge=0, le=100.0, description="m/s; a contact begun at this speed or more is "
                                                             "'robot moving'")
     stop_on_collision: bool = Field(False, description="end the run at the first contact")
     jitter: bool = Field(False, description="perturb the obstacles' starts (+-jitter_pos) and speeds "
                                             "(+-jitter_speed) by the seed")
-    jitter_pos: float = Field(0.1, ge=0, description="m; each obstacle's start shifted in +-this per axis "
+    jitter_pos: float = Field(0.1, ge=0, le=FAR, description="m; each obstacle's start shifted in +-this per axis "
                                                       "(with jitter)")
     jitter_speed: float = Field(0.05, ge=0, lt=1, description="fraction; each obstacle's speed scaled by 1 +- this "
                                                               "(with jitter)")
-    jitter_start_pos: float = Field(0.0, ge=0, description="m; the start's x and y each shifted in +-this (the "
+    jitter_start_pos: float = Field(0.0, ge=0, le=FAR, description="m; the start's x and y each shifted in +-this (the "
                                                            "global path is planned from there; 0: off)")
     jitter_start_heading_deg: float = Field(0.0, ge=0, le=180, description="deg; the initial heading shifted in "
                                                                            "+-this (0: off)")
-    sensing_noise: float = Field(0.0, ge=0, description="m; std of a Gaussian error on the moving obstacles' centres "
+    sensing_noise: float = Field(0.0, ge=0, le=FAR, description="m; std of a Gaussian error on the moving obstacles' centres "
                                                         "as the local planner reads them, every step")
 
 
@@ -219,17 +241,31 @@ class ObstacleConfig(_Model):
     kind: Literal["linear", "pingpong", "waypoints"] = Field(
         description="the motion: linear (start + velocity * t) | pingpong (back and forth between two points) | "
                     "waypoints (along a polyline)")
-    size: float = Field(0.8, gt=0, description="m, side of the square")
+    size: float = Field(0.8, gt=0, le=FAR, description="m, side of the square")
     start: tuple[float, float] | None = Field(None, description="m, the centre at t = 0 (linear)")
     velocity: tuple[float, float] | None = Field(None, description="m/s, the velocity [vx, vy] (linear)")
     stop_at: tuple[float, float] | None = Field(None, description="m, optional (linear): stays there once reached")
-    stop_time: float | None = Field(None, ge=0, description="s, optional (linear): stops at this time")
+    stop_time: float | None = Field(None, ge=0, le=LONG, description="s, optional (linear): stops at this time")
     points: list[tuple[float, float]] | None = Field(None, description="m (pingpong: two points; waypoints: the "
                                                                        "polyline)")
-    speed: float = Field(0.0, ge=0, description="m/s, the speed along the points (pingpong, waypoints)")
+    speed: float = Field(0.0, ge=0, le=FAST, description="m/s, the speed along the points (pingpong, waypoints)")
     loop: bool = Field(True, description="waypoints: back to the first point, else stop at the last")
-    start_time: float = Field(0.0, ge=0, description="s; waits at its first point until then")
+    start_time: float = Field(0.0, ge=0, le=LONG, description="s; waits at its first point until then")
     group: str | None = Field(None, description="obstacles of one group share their jitter draws")
+
+    @field_validator("start", "stop_at", "points")
+    @classmethod
+    def _where(cls, v, info):
+        if v is not None:
+            _coordinates(v if info.field_name == "points" else [v], info.field_name)
+        return v
+
+    @field_validator("velocity")
+    @classmethod
+    def _velocity(cls, v):
+        if v is not None and not all(math.isfinite(c) and abs(c) <= FAST for c in v):
+            raise ValueError(f"velocity components must be finite numbers within +-{FAST:g} m/s, got {list(v)}")
+        return v
 
     @model_validator(mode="after")
     def _motion(self):
@@ -307,6 +343,16 @@ class Scenario(_Model):
         if lp.w_res_deg > 2 * rb.a_w_deg * lp.dt + 1e-12:
             raise ValueError(f"local_planner.w_res_deg {lp.w_res_deg} is larger than the turn window "
                              f"2*a_w_deg*dt = {2 * rb.a_w_deg * lp.dt:g} deg/s")
+        steps = self.sim.max_time / lp.dt
+        if steps > MAX_RUN_STEPS:
+            raise ValueError(f"sim.max_time {self.sim.max_time:g} s is {steps:.3g} control steps of local_planner.dt "
+                             f"{lp.dt:g} s, more than the limit of {MAX_RUN_STEPS}: lower sim.max_time")
+        work = lp.v_samples * lp.w_samples * (lp.predict_time / lp.dt)
+        if work > MAX_ROLLOUT_WORK:
+            raise ValueError(f"local_planner: up to {lp.v_samples} x {lp.w_samples} candidates x "
+                             f"{lp.predict_time / lp.dt:.3g} rollout steps (predict_time / dt) = {work:.3g} per control "
+                             f"step, more than the limit of {MAX_ROLLOUT_WORK:g}: lower v_samples, w_samples or "
+                             "predict_time, or raise dt")
         return self
 
     @field_validator("planner")
@@ -319,6 +365,8 @@ class Scenario(_Model):
     def _finite(cls, v):
         if v is not None and not all(math.isfinite(c) for c in v):
             raise ValueError("coordinates must be finite numbers")
+        if v is not None:
+            _coordinates([v], "start/goal")
         return v
 
 

@@ -10,7 +10,8 @@ the parts whose process is gone (a SIGKILL can leave one).
 
 Inputs are read with a size cap (``read_limited``): the cap is checked on a regular file's size
 before reading, and a FIFO or device is read no further than the cap. YAML goes through
-``load_yaml``, which refuses more than ``YAML_ALIAS_BUDGET`` aliases (a "billion laughs" bomb).
+``load_yaml``, which refuses a document whose aliases expand it beyond ``YAML_NODE_BUDGET``
+nodes (a "billion laughs" bomb).
 """
 
 from __future__ import annotations
@@ -30,8 +31,8 @@ from .errors import InputFileError
 
 #: config files (scenarios, sweeps, presets) larger than this are refused
 MAX_CONFIG_BYTES = 16 * 1024 * 1024
-#: a YAML document with more aliases (``*name``) than this is refused
-YAML_ALIAS_BUDGET = 100
+#: a YAML document that expands (its aliases followed) to more nodes than this is refused
+YAML_NODE_BUDGET = 100_000
 
 _KIND = ((stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISCHR, "a character device"),
          (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"), (stat.S_ISDIR, "a directory"))
@@ -274,28 +275,53 @@ def read_limited(path: Path, limit: int, what: str = "file") -> bytes:
 
 
 class YamlAliasBomb(ValueError):
-    """A YAML document with more aliases than ``YAML_ALIAS_BUDGET``."""
+    """A YAML document whose aliases expand to more than ``YAML_NODE_BUDGET`` nodes."""
 
 
 def load_yaml(text: str) -> Any:
-    """``yaml.safe_load`` that refuses more than ``YAML_ALIAS_BUDGET`` aliases (``YamlAliasBomb``,
-    a ``ValueError``): a few nested aliases expand to billions of nodes for whoever walks the
-    result. A bad document raises ``yaml.YAMLError`` as usual."""
+    """``yaml.safe_load`` that refuses a document whose aliases expand it to more than
+    ``YAML_NODE_BUDGET`` nodes, or that refers to itself (``YamlAliasBomb``, a ``ValueError``):
+    ten nested aliases of ten expand to billions of nodes for whoever walks the result. The node
+    graph is measured before anything is built from it. A bad document raises ``yaml.YAMLError``."""
     import yaml
-    from yaml.events import AliasEvent
 
-    class _Loader(yaml.SafeLoader):
-        aliases = 0
-
-        def compose_node(self, parent, index):
-            if self.check_event(AliasEvent):
-                self.aliases += 1
-                if self.aliases > YAML_ALIAS_BUDGET:
-                    raise YamlAliasBomb(f"more than {YAML_ALIAS_BUDGET} YAML aliases (an alias bomb?)")
-            return super().compose_node(parent, index)
-
-    loader = _Loader(text)
+    loader = yaml.SafeLoader(text)
     try:
-        return loader.get_single_data()
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _expanded_size(node)
+        return loader.construct_document(node)
     finally:
         loader.dispose()
+
+
+def _expanded_size(node) -> int:
+    """Nodes in the document with every alias expanded (each node's size counted once, shared
+    nodes by reference), refusing more than ``YAML_NODE_BUDGET`` or a node inside itself."""
+    import yaml
+
+    sizes: dict[int, int] = {}
+    open_: set[int] = set()
+
+    def size(n) -> int:
+        key = id(n)
+        if key in sizes:
+            return sizes[key]
+        if key in open_:
+            raise YamlAliasBomb("a YAML alias refers to the node that contains it")
+        open_.add(key)
+        if isinstance(n, yaml.SequenceNode):
+            total = 1 + sum(size(c) for c in n.value)
+        elif isinstance(n, yaml.MappingNode):
+            total = 1 + sum(size(k) + size(v) for k, v in n.value)
+        else:
+            total = 1
+        open_.discard(key)
+        if total > YAML_NODE_BUDGET:
+            raise YamlAliasBomb(f"YAML aliases expand the document to more than {YAML_NODE_BUDGET} nodes "
+                                "(an alias bomb?)")
+        sizes[key] = total
+        return total
+
+    return size(node)

@@ -27,32 +27,34 @@ from .bundled import (
     unknown_planner,
 )
 from .config import Scenario
-from .errors import ConfigError, InputFileError
+from .errors import ConfigError
 
 # ---------------------------------------------------------------------------------------------
 # reading files
 
 
 def read_config_file(path: Path) -> dict[str, Any]:
-    if not path.exists():
-        raise InputFileError("no such file", source=str(path))
-    if path.is_dir():
-        raise InputFileError("is a directory, not a config file", source=str(path))
+    """A TOML, YAML or JSON config file as a dict (by its extension; TOML otherwise): at most
+    ``io.MAX_CONFIG_BYTES``, UTF-8 (a byte-order mark is dropped), YAML without alias bombs;
+    every problem a one-line error naming the file and the format."""
+    from .io import MAX_CONFIG_BYTES, YamlAliasBomb, load_yaml, read_limited
+
+    raw = read_limited(path, MAX_CONFIG_BYTES, "config file")
     try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise InputFileError(f"cannot read: {exc.strerror or exc}", source=str(path)) from exc
-    try:
-        text = raw.decode("utf-8")
+        text = raw.decode("utf-8").removeprefix("\ufeff")
     except UnicodeDecodeError:
         raise ConfigError("not UTF-8 text", source=str(path)) from None
     ext = path.suffix.lower()
+    fmt = "YAML" if ext in (".yaml", ".yml") else "JSON" if ext == ".json" else "TOML"
     try:
-        if ext in (".yaml", ".yml"):
+        if fmt == "YAML":
             import yaml
 
-            data = yaml.safe_load(text)
-        elif ext == ".json":
+            try:
+                data = load_yaml(text)
+            except yaml.YAMLError as exc:
+                raise ConfigError(f"malformed YAML: {str(exc).splitlines()[0]}", source=str(path)) from None
+        elif fmt == "JSON":
             data = json.loads(text)
         else:
             data = tomllib.loads(text)
@@ -60,13 +62,35 @@ def read_config_file(path: Path) -> dict[str, Any]:
         raise ConfigError(f"malformed TOML: {exc}", source=str(path)) from None
     except json.JSONDecodeError as exc:
         raise ConfigError(f"malformed JSON: {exc.msg} at line {exc.lineno}", source=str(path)) from None
-    except Exception as exc:  # yaml.YAMLError
-        raise ConfigError(f"malformed YAML: {str(exc).splitlines()[0]}", source=str(path)) from None
+    except YamlAliasBomb as exc:
+        raise ConfigError(str(exc), source=str(path)) from None
+    except RecursionError:
+        raise ConfigError(f"{fmt} nested too deep", source=str(path)) from None
     if data is None:
         data = {}
     if not isinstance(data, dict):
         raise ConfigError("top level must be a table/mapping", source=str(path))
+    if nesting_depth(data) > MAX_DEPTH:
+        raise ConfigError(f"{fmt} nested deeper than {MAX_DEPTH} levels", source=str(path))
     return data
+
+
+#: tables and lists nested deeper than this are refused (no config key is deeper than 6)
+MAX_DEPTH = 32
+
+
+def nesting_depth(value: Any) -> int:
+    """How deep dicts and lists nest in ``value`` (a scalar: 0), counted without recursion."""
+    depth, stack = 0, [(value, 1)]
+    while stack:
+        v, d = stack.pop()
+        if isinstance(v, dict):
+            v = list(v.values())
+        if isinstance(v, list):
+            depth = max(depth, d)
+            if d <= MAX_DEPTH:
+                stack.extend((x, d + 1) for x in v)
+    return depth
 
 
 def _flatten(d: dict, prefix: str = "") -> list[str]:
@@ -111,6 +135,12 @@ def parse_override(item: str) -> tuple[list[str], Any]:
             parsed = json.loads(value) if value[:1] in "{[" else value
         except json.JSONDecodeError:
             parsed = value
+        except RecursionError:
+            parsed = None
+    except RecursionError:
+        parsed = None
+    if parsed is None or nesting_depth(parsed) > MAX_DEPTH:
+        raise ConfigError(f"value nested deeper than {MAX_DEPTH} levels", source=f"--set {key}")
     return key.split("."), parsed
 
 
@@ -166,12 +196,8 @@ def format_validation_error(exc: ValidationError, model: type[BaseModel], source
     e = errs[0]
     loc = tuple(str(p) for p in e["loc"])
     key = prefix + ".".join(loc)
-    src = None
-    for n in range(len(loc), 0, -1):
-        src = sources.get(prefix + ".".join(loc[:n]))
-        if src:
-            break
-    msg = e["msg"]
+    src = _blame(key, loc, prefix, sources, e["msg"])
+    msg = e["msg"].removeprefix("Value error, ")
     if e["type"] == "extra_forbidden":
         parent = _model_at(model, e["loc"][:-1]) if model else None
         msg = "unknown key"
@@ -184,7 +210,25 @@ def format_validation_error(exc: ValidationError, model: type[BaseModel], source
     elif "input" in e and not isinstance(e["input"], (dict, list)):
         msg += f" (got {e['input']!r})"
     more = f" (and {len(errs) - 1} more error{'s' if len(errs) > 2 else ''})" if len(errs) > 1 else ""
-    return f"{src + ': ' if src else ''}{key}: {msg}{more}"
+    return f"{src + ': ' if src else ''}{key + ': ' if key else ''}{msg}{more}"
+
+
+def _blame(key: str, loc: tuple, prefix: str, sources: dict[str, str], msg: str) -> str | None:
+    """Where the value an error is about came from: a ``--set`` of that key or of a key below it
+    (``robot.v_max.x=1`` makes robot.v_max a table), else the last source that set the key or a
+    table above it; for an error of the whole config (no key), the last ``--set`` of a key the
+    message names."""
+    if not loc:
+        named = [src for k, src in sources.items() if src.startswith("--set") and k and k in msg]
+        return named[-1] if named else None
+    below = [src for k, src in sources.items() if k.startswith(key + ".") and src.startswith("--set")]
+    if below:
+        return below[-1]
+    for n in range(len(loc), 0, -1):
+        src = sources.get(prefix + ".".join(loc[:n]))
+        if src:
+            return src
+    return None
 
 
 def planner_preset(name: str) -> dict[str, Any]:

@@ -7,33 +7,44 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputFileError, MapError
+from .errors import MapError
 from .types import Grid
 
 MAX_CELLS_DEFAULT = 50_000_000
+#: bytes a map file may have per cell of ``map.max_cells`` (an ASCII PGM with comments, a text
+#: map with CRLF line ends), plus a fixed allowance for headers and compressed images
+BYTES_PER_CELL = 16
+BYTES_EXTRA = 1 << 20
+#: the files that hold no cells (a ROS map YAML, a Moving AI .scen) are capped at this
+MAX_SIDE_FILE_BYTES = 64 << 20
 
 
-def read_bytes(path: Path) -> bytes:
-    if not path.exists():
-        raise InputFileError("no such file", source=str(path))
-    if path.is_dir():
-        raise InputFileError("is a directory, not a map file", source=str(path))
-    try:
-        return path.read_bytes()
-    except OSError as exc:
-        raise InputFileError(f"cannot read: {exc.strerror or exc}", source=str(path)) from exc
+def map_byte_limit(max_cells: int) -> int:
+    """The largest map file read for a ``map.max_cells`` limit (the file is refused unread beyond)."""
+    return BYTES_PER_CELL * max_cells + BYTES_EXTRA
+
+
+def read_bytes(path: Path, limit: int = MAX_SIDE_FILE_BYTES) -> bytes:
+    """The bytes of a map file, ``limit`` at most (``io.read_limited``: a regular file by its size,
+    a FIFO or device after ``limit + 1`` bytes)."""
+    from .io import read_limited
+
+    return read_limited(path, limit, "map file")
 
 
 def decode_text(path: Path, data: bytes) -> str:
+    """UTF-8 text; a leading byte-order mark (as Windows editors write) is dropped."""
     if b"\x00" in data:
         raise MapError("binary data where a text map was expected", source=str(path))
     try:
-        return data.decode("utf-8")
+        return data.decode("utf-8").removeprefix("\ufeff")
     except UnicodeDecodeError as exc:
         raise MapError(f"not UTF-8 text (byte {exc.start})", source=str(path)) from None
 
 
 def check_size(path: Path, rows: int, cols: int, max_cells: int) -> None:
+    """Refuse a map of more than ``max_cells`` cells (call it with the header's size, before the
+    cells are decoded)."""
     if rows * cols > max_cells:
         raise MapError(
             f"{cols}x{rows} = {rows * cols} cells exceeds the limit of {max_cells} (raise map.max_cells)",

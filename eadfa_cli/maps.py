@@ -17,8 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import MapError
-from .mapio import MAX_CELLS_DEFAULT, check_size, decode_text, grid_from_rows, read_bytes
+from .errors import InputFileError, MapError
+from .io import YamlAliasBomb, load_yaml
+from .mapio import MAX_CELLS_DEFAULT, check_size, decode_text, grid_from_rows, map_byte_limit, read_bytes
 from .movingai import load_movingai
 from .types import Grid
 
@@ -38,7 +39,7 @@ def detect_format(path: Path) -> str:
 
 
 def load_text(path: Path, res: float = 1.0, origin=(0.0, 0.0), max_cells: int = MAX_CELLS_DEFAULT) -> Grid:
-    text = decode_text(path, read_bytes(path))
+    text = decode_text(path, read_bytes(path, map_byte_limit(max_cells)))
     lines = [ln.rstrip("\r\n \t") for ln in text.splitlines()]
     while lines and not lines[-1]:
         lines.pop()
@@ -66,8 +67,9 @@ def load_text(path: Path, res: float = 1.0, origin=(0.0, 0.0), max_cells: int = 
     return grid_from_rows(path, np.array(rows, dtype=np.uint8), res, origin, "text")
 
 
-def _read_pgm(path: Path, data: bytes) -> np.ndarray:
-    """8-bit P5 (binary) or P2 (ASCII) PGM, strictly checked."""
+def _read_pgm(path: Path, data: bytes, max_cells: int = MAX_CELLS_DEFAULT) -> np.ndarray:
+    """8-bit P5 (binary) or P2 (ASCII) PGM, strictly checked; its size against ``max_cells`` from
+    the header, before the pixels are read."""
     magic = data[:2]
     if magic not in (b"P5", b"P2"):
         raise MapError(f"not a PGM image (magic {magic!r}, expected b'P5' or b'P2')", source=str(path))
@@ -98,6 +100,7 @@ def _read_pgm(path: Path, data: bytes) -> np.ndarray:
         raise MapError(f"16-bit PGM (maxval {maxval}) is not supported; convert it to 8-bit", source=str(path))
     if maxval <= 0:
         raise MapError(f"PGM maxval {maxval} must be 1..255", source=str(path))
+    check_size(path, h, w, max_cells)
     if magic == b"P5":
         i += 1  # exactly one whitespace byte after maxval
         pix = np.frombuffer(data, np.uint8, count=-1, offset=i) if i <= len(data) else np.empty(0, np.uint8)
@@ -122,11 +125,40 @@ def _read_pgm(path: Path, data: bytes) -> np.ndarray:
     return img.astype(np.uint8)
 
 
-def _read_image(path: Path) -> np.ndarray:
-    """Grey uint8 (rows, cols), top row first."""
-    data = read_bytes(path)
+def _image_size(path: Path, data: bytes) -> tuple[int, int] | None:
+    """(width, height) from an image's header, without decoding its pixels: a PNG's IHDR, else
+    what Pillow reads from the header; None when neither can tell."""
+    if data[:8] == b"\x89PNG\r\n\x1a\n" and data[12:16] == b"IHDR":
+        return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+    try:
+        import io
+        import warnings
+
+        from PIL import Image
+    except ImportError:  # pragma: no cover - imageio without Pillow
+        return None
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # DecompressionBombWarning: we check the size ourselves
+            limit, Image.MAX_IMAGE_PIXELS = Image.MAX_IMAGE_PIXELS, None
+            try:
+                with Image.open(io.BytesIO(data)) as im:
+                    return im.size
+            finally:
+                Image.MAX_IMAGE_PIXELS = limit
+    except Exception:  # not an image Pillow knows: imageio says so below
+        return None
+
+
+def _read_image(path: Path, max_cells: int = MAX_CELLS_DEFAULT) -> np.ndarray:
+    """Grey uint8 (rows, cols), top row first; the size checked against ``max_cells`` from the
+    header, before decoding (a small file can hold a huge image)."""
+    data = read_bytes(path, map_byte_limit(max_cells))
     if data[:2] in (b"P5", b"P2") or path.suffix.lower() == ".pgm":
-        return _read_pgm(path, data)
+        return _read_pgm(path, data, max_cells)
+    size = _image_size(path, data)
+    if size is not None:
+        check_size(path, size[1], size[0], max_cells)
     import imageio.v3 as iio
 
     try:
@@ -174,8 +206,8 @@ def sidecar_yaml(path: Path) -> Path | None:
             import yaml
 
             try:
-                doc = yaml.safe_load(decode_text(side, read_bytes(side)))
-            except (yaml.YAMLError, MapError):
+                doc = load_yaml(decode_text(side, read_bytes(side)))
+            except (yaml.YAMLError, MapError, ValueError, InputFileError):
                 return None
             if isinstance(doc, dict) and isinstance(doc.get("image"), str) and \
                     (side.parent / doc["image"]).resolve() == path.resolve():
@@ -192,8 +224,7 @@ def load_image(path: Path, res: float | None = None, origin=(0.0, 0.0), threshol
         side = sidecar_yaml(path)
         if side is not None:
             return load_ros(side, unknown_blocked, max_cells)
-    img = _read_image(path)
-    check_size(path, *img.shape, max_cells)
+    img = _read_image(path, max_cells)
     if res is None:
         res = 1.0
         if max(img.shape) > 100:
@@ -215,11 +246,14 @@ def load_ros(path: Path, unknown_blocked: bool = True, max_cells: int = MAX_CELL
 
     text = decode_text(path, read_bytes(path))
     try:
-        doc = yaml.safe_load(text)
+        doc = load_yaml(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark else ""
         raise MapError(f"malformed YAML{where}", source=str(path)) from None
+    except (YamlAliasBomb, RecursionError) as exc:
+        raise MapError(str(exc) if isinstance(exc, YamlAliasBomb) else "YAML nested too deep",
+                       source=str(path)) from None
     if not isinstance(doc, dict):
         raise MapError("expected a YAML mapping with image, resolution, origin", source=str(path))
     for key in ("image", "resolution", "origin"):
@@ -257,8 +291,7 @@ def load_ros(path: Path, unknown_blocked: bool = True, max_cells: int = MAX_CELL
         img_path = path.parent / img_path
     if not img_path.exists():
         raise MapError(f"image {doc['image']!r} not found (looked for {img_path})", source=str(path))
-    img = _read_image(img_path).astype(np.float64)
-    check_size(img_path, *img.shape, max_cells)
+    img = _read_image(img_path, max_cells).astype(np.float64)
     unknown_val = 1 if unknown_blocked else 0
     if mode == "raw":
         occupied = img > occ_t * 100.0

@@ -12,13 +12,13 @@ from pathlib import Path
 import numpy as np
 
 from .errors import MapError
-from .mapio import MAX_CELLS_DEFAULT, check_size, decode_text, grid_from_rows, read_bytes
+from .mapio import MAX_CELLS_DEFAULT, check_size, decode_text, grid_from_rows, map_byte_limit, read_bytes
 from .types import Grid
 
 
 def load_movingai(path: Path, res: float = 1.0, origin=(0.0, 0.0), max_cells: int = MAX_CELLS_DEFAULT) -> Grid:
     """Moving AI ``.map``: ``.``/``G``/``S`` passable, ``@``/``O``/``T``/``W`` blocked."""
-    text = decode_text(path, read_bytes(path))
+    text = decode_text(path, read_bytes(path, map_byte_limit(max_cells)))
     lines = text.splitlines()
     if not any(ln.strip() == "map" for ln in lines):
         raise MapError("missing 'map' line: not a Moving AI .map file", source=str(path))

@@ -59,7 +59,9 @@ def snapshot_full(folder: Path) -> dict[str, tuple]:
             st = os.lstat(p)
             link = os.readlink(p) if stat.S_ISLNK(st.st_mode) else None
             size = st.st_size if stat.S_ISREG(st.st_mode) else 0
-            out[os.path.relpath(p, folder)] = (stat.S_IFMT(st.st_mode), st.st_ino, size, st.st_mtime_ns, link)
+            # a FIFO's time changes when the test's own writer thread (``Feed``) writes to it
+            mtime = 0 if stat.S_ISFIFO(st.st_mode) else st.st_mtime_ns
+            out[os.path.relpath(p, folder)] = (stat.S_IFMT(st.st_mode), st.st_ino, size, mtime, link)
     return out
 
 
