@@ -22,10 +22,9 @@ from .bundled import bundled_configs, resolve_ref
 from .errors import ConfigError
 from .io import atomic_write_text, finite_json
 from .loading import format_validation_error, read_config_file
+from .runlog import METRICS, count_bad_lines, parse_runs, read_done  # noqa: F401 (the sweep's API)
+from .runlog import get_dotted as _get
 from .stats import summarise
-
-METRICS = ("length", "travel_time", "avg_speed", "min_gap", "heading_change_deg", "steps", "step_ms",
-           "collisions.static", "collisions.dynamic")
 
 
 def aggregated_metrics() -> tuple[str, ...]:
@@ -224,37 +223,6 @@ def execute(spec: RunSpec) -> dict:
     return rec
 
 
-def parse_runs(data: bytes) -> tuple[dict[str, dict], int]:
-    """Records of runs.jsonl by run_id (the last line of a run wins), and the byte length of the
-    complete lines: a torn last line (killed mid-write) ends the parse."""
-    done: dict[str, dict] = {}
-    good_end = 0
-    for line in data.splitlines(keepends=True):
-        if not line.endswith(b"\n"):
-            break
-        try:
-            rec = json.loads(line)
-        except json.JSONDecodeError:
-            break
-        if isinstance(rec, dict) and "run_id" in rec and "cell_id" in rec:
-            done[rec["run_id"]] = rec
-        good_end += len(line)
-    return done, good_end
-
-
-def read_done(path: Path) -> dict[str, dict]:
-    """Finished runs in runs.jsonl by run_id: a record of an error is not finished (``--resume``
-    runs it again). A torn last line is cut off the file."""
-    if not path.exists():
-        return {}
-    data = path.read_bytes()
-    done, good_end = parse_runs(data)
-    if good_end != len(data):  # cut the torn tail so appends start on a fresh line
-        with path.open("r+b") as f:
-            f.truncate(good_end)
-    return {k: r for k, r in done.items() if not r.get("error")}
-
-
 def run_sweep(sw: SweepConfig, out_dir: Path, jobs: int, resume: bool, dask: str | None = None,
               on_done: Callable[[dict], None] | None = None, *, validate: bool = True,
               force: bool = False, on_start: Callable[[int, int], None] | None = None) -> list[dict]:
@@ -334,15 +302,6 @@ def _executor(todo: list[RunSpec], jobs: int, dask: str | None) -> Iterator[dict
 
 # ---------------------------------------------------------------------------------------------
 # aggregation
-
-
-def _get(rec: dict, dotted: str):
-    v: Any = rec
-    for p in dotted.split("."):
-        if not isinstance(v, dict) or p not in v:
-            return None
-        v = v[p]
-    return v
 
 
 def aggregate(records: list[dict], sw: SweepConfig) -> list[dict]:

@@ -46,10 +46,11 @@ def report(
     from ..errors import InputFileError
     from ..io import check_output_dir, check_output_path
 
-    for d in out_dirs:  # every output checked before the first report is written
+    for d in out_dirs:  # every folder and output checked before the first report is written
         if not Path(d).is_dir():
             raise InputFileError("no such sweep folder" if not Path(d).exists() else "is not a folder", source=d)
         check_output_dir(d, "DIR", ("report.md", "verdicts.json"))
+        _check_runs(Path(d) / "runs.jsonl")
     if reproduction is not None:
         check_output_path(reproduction, "--reproduction")
     selected = None
@@ -67,3 +68,24 @@ def report(
 
         wrote(write_reproduction([Path(d) for d in out_dirs], Path(reproduction)), "the reproduction page")
     return 0
+
+
+def _check_runs(path: Path) -> None:
+    """runs.jsonl holds at least one run record; lines that are not records are a warning."""
+    import warnings
+
+    from ..errors import EadfaWarning, InputFileError
+    from ..io import read_limited
+    from ..runlog import bad_lines_text, count_bad_lines, parse_runs
+
+    if not path.is_file():
+        return  # the report names it, with the folder's other files
+    data = read_limited(path, 1 << 34, "runs.jsonl")
+    bad = count_bad_lines(data)
+    if not parse_runs(data)[0]:
+        raise InputFileError("no valid run record" + (f" ({bad} lines that are not run records)" if bad else
+                                                      " (the file is empty)"), source=str(path))
+    if bad:
+        warnings.warn(EadfaWarning(f"{path}: {bad_lines_text(bad)} "
+                                   "skipped"), stacklevel=2)
+
