@@ -224,16 +224,18 @@ def atomic_write_text(path: str | os.PathLike, text: str, what: str = "output") 
 
 
 def finite_json(doc: Any, *, indent: int | None = None, **kwargs) -> str:
-    """``doc`` as strict JSON (RFC 8259: no NaN, no Infinity). A non-finite float is written as
-    null; when ``doc`` is an object, its key ``"non_finite"`` then lists where (dotted paths, the
-    first 20) so a reader can tell a missing value from an overflowed one."""
+    """``doc`` as strict JSON (RFC 8259: no NaN, no Infinity tokens). A non-finite float is
+    written as null; when ``doc`` is an object, its key ``"non_finite"`` then says where and how
+    many: ``{"steps.gap_dynamic": 142}`` (list indices dropped), so that a reader can tell a
+    value that was undefined or overflowed from one that is missing."""
     import json
 
-    where: list[str] = []
+    where: dict[str, int] = {}
 
     def clean(v, at):
         if isinstance(v, float) and not math.isfinite(v):
-            where.append(at or "(value)")
+            key = re.sub(r"\[\d+\]", "", at) or "(value)"
+            where[key] = where.get(key, 0) + 1
             return None
         if isinstance(v, dict):
             return {k: clean(x, f"{at}.{k}" if at else str(k)) for k, x in v.items()}
@@ -243,7 +245,7 @@ def finite_json(doc: Any, *, indent: int | None = None, **kwargs) -> str:
 
     out = clean(doc, "")
     if where and isinstance(out, dict):
-        out["non_finite"] = where[:20] + ([f"... {len(where) - 20} more"] if len(where) > 20 else [])
+        out["non_finite"] = where
     return json.dumps(out, indent=indent, allow_nan=False, **kwargs)
 
 

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
+
+from ..io import finite_json
 
 
 def run_scen(map_path: Path, scen_path: Path, limit: int | None, as_json: bool, overrides: list[str]) -> int:
@@ -29,7 +30,7 @@ def run_scen(map_path: Path, scen_path: Path, limit: int | None, as_json: bool, 
     summary = {"version": __version__, "map": str(map_path), "scen": str(scen_path), **scen_summary(recs, total_s)}
     matched = summary["matched"]
     if as_json:
-        print(json.dumps({**summary, "problems": recs}))
+        print(finite_json({**summary, "problems": recs}))
     else:
         from rich.console import Console
         from rich.table import Table

@@ -21,11 +21,11 @@ Exit codes: 0 done, 2 bad input.
 
 from __future__ import annotations
 
-import json
 from typing import Annotated
 
 import typer
 
+from ..io import finite_json
 from ._common import Quiet, Verbose
 
 
@@ -52,7 +52,7 @@ def metrics(
     if list_:
         cat = catalogue()
         if as_json:
-            print(json.dumps({"metrics": [{"name": m.name, "unit": m.unit, "plugin": m.plugin,
+            print(finite_json({"metrics": [{"name": m.name, "unit": m.unit, "plugin": m.plugin,
                                            "definition": m.definition, "reference": m.reference}
                                           for m in cat.values()]}, indent=2))
             return 0
@@ -79,7 +79,7 @@ def metrics(
     head = {"record": str(record), "version": doc.get("version"), "computed_by": __version__,
             **{k: doc.get(k) for k in ("scenario", "planner", "seed", "config_hash")}}
     if as_json:
-        print(json.dumps({**head, **values}))
+        print(finite_json({**head, **values}))
         return 0
     from rich.console import Console
 

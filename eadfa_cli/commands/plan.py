@@ -24,6 +24,7 @@ from typing import Annotated
 
 import typer
 
+from ..io import finite_json
 from ._common import Quiet, Verbose, complete
 
 _MAP_SUFFIXES = {".map", ".png", ".pgm", ".bmp", ".gif", ".jpg", ".jpeg", ".txt"}
@@ -98,7 +99,6 @@ def plan(
 
 
 def _run_plan(scenario, map_file, start, goal, optimizers, overrides, as_json, plot) -> int:
-    import json
 
     from ..io import check_output_path
     from ..world import load_world
@@ -139,7 +139,7 @@ def _run_plan(scenario, map_file, start, goal, optimizers, overrides, as_json, p
         result = run_planner(grid, scn.start, scn.goal, scn.global_planner, scn.robot, chain, map_cfg=scn.map)
     except NoPathFound as exc:
         if as_json:  # the failure as a result too: scripts read stdout, the exit code stays 3
-            print(json.dumps(failure_document(scn, grid, "no_path", str(exc))))
+            print(finite_json(failure_document(scn, grid, "no_path", str(exc))))
         raise
     if plot is not None:
         from ..render.plot import plot_plan
@@ -147,7 +147,7 @@ def _run_plan(scenario, map_file, start, goal, optimizers, overrides, as_json, p
         plot_plan(grid, result, plot, title=scn.name)
         wrote(plot, "the map with every stage's path")
     if as_json:
-        print(json.dumps({**plan_document(result, scn, grid), "outcome": "planned"}))
+        print(finite_json({**plan_document(result, scn, grid), "outcome": "planned"}))
         return 0
     rows = stage_rows(result)
     from rich.console import Console

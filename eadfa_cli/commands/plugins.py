@@ -5,11 +5,11 @@ Built-in plugins and those of installed packages (entry point group eadfa.plugin
 
 from __future__ import annotations
 
-import json
 from typing import Annotated
 
 import typer
 
+from ..io import finite_json
 from ._common import Quiet, Verbose
 
 
@@ -42,7 +42,7 @@ def plugins(
     for r in rows:
         info(f"{r['kind']} {r['name']}: {r['class']}")
     if as_json:
-        print(json.dumps({"plugins": rows}, indent=2, default=str))
+        print(finite_json({"plugins": rows}, indent=2, default=str))
         return
     from rich.console import Console
     from rich.markup import escape

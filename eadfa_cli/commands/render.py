@@ -18,6 +18,7 @@ from typing import Annotated
 
 import typer
 
+from ..io import finite_json
 from ._common import Quiet, Verbose
 
 REASON_SHORT = {"contact along the rollout": "contact", "cannot brake before the obstacle": "braking",
@@ -39,7 +40,6 @@ def render(
     verbose: Verbose = False,
 ) -> int:
     """Redraw a saved run (GIF, plot) or explain one control step's choice."""
-    import json
     import math
 
     from ..config import Scenario
@@ -101,7 +101,7 @@ def render(
            "recorded_choice": {"v": float(rec["steps"]["v"][step]), "w": float(rec["steps"]["w"][step])},
            "candidates": rows}
     if as_json:
-        print(json.dumps(doc))
+        print(finite_json(doc))
         return 0
     from rich.console import Console
     from rich.table import Table

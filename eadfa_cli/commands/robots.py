@@ -17,6 +17,7 @@ from typing import Annotated
 
 import typer
 
+from ..io import finite_json
 from ._common import Quiet, Verbose
 
 
@@ -39,7 +40,6 @@ def robots(
     verbose: Verbose = False,
 ) -> int:
     """List the bundled robot models: footprint, speed and acceleration limits."""
-    import json
     import math
 
     from ._common import info, set_verbosity
@@ -62,7 +62,7 @@ def robots(
                      "v_samples": scn.local_planner.v_samples, "w_samples": scn.local_planner.w_samples,
                      "predict_time": scn.local_planner.predict_time})
     if as_json:
-        print(json.dumps({"robots": rows}))
+        print(finite_json({"robots": rows}))
         return 0
     from rich.console import Console
     from rich.table import Table

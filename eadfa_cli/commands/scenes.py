@@ -21,6 +21,7 @@ from typing import Annotated
 
 import typer
 
+from ..io import finite_json
 from ._common import Quiet, Verbose, complete
 
 KINDS = ("clutter", "pairs")
@@ -49,7 +50,6 @@ def generate(
     verbose: Verbose = False,
 ) -> int:
     """Write seeded scenes as scenario files plus an index."""
-    import json
 
     from ..errors import ConfigError
     from ..io import atomic_write_text, check_output_dir
@@ -90,9 +90,9 @@ def generate(
         if kind != "pairs":
             write_ros_map(world.grid, folder / f"{name}.yaml")
             doc["map"] = {**doc["map"], "file": f"{name}.yaml", "format": "ros", "resolution": None}
-        atomic_write_text(folder / f"{name}.json", json.dumps(doc, indent=1), "scene")
+        atomic_write_text(folder / f"{name}.json", finite_json(doc, indent=1), "scene")
         index.append({"file": f"{name}.json", "scene_seed": seed + i, **world.raw["_scene"]})
-    atomic_write_text(folder / "index.json", json.dumps({"kind": kind, "seed": seed, "count": count,
+    atomic_write_text(folder / "index.json", finite_json({"kind": kind, "seed": seed, "count": count,
                                                          "scenes": index}, indent=1), "index")
     maps = "" if kind == "pairs" else ", each with its ROS map NAME.yaml + NAME.pgm"
     last = "" if count == 1 else f" … {kind}-{count - 1:04d}.json"

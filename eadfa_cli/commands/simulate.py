@@ -28,6 +28,7 @@ from typing import Annotated
 import typer
 
 from ..bundled import bundled_planners
+from ..io import finite_json
 from ._common import Quiet, Verbose, complete
 
 DEFAULT_SCENARIO = "paper-20x20-s1"
@@ -77,7 +78,6 @@ def simulate(
     verbose: Verbose = False,
 ) -> int:
     """Simulate a run: the global path, then the improved DWA among moving obstacles."""
-    import json
 
     from ..bundled import unknown_planner
     from ..errors import ConfigError
@@ -144,7 +144,7 @@ def simulate(
     if out:
         from ..io import atomic_write_text
 
-        atomic_write_text(out, json.dumps(record), "--out")
+        atomic_write_text(out, finite_json(record), "--out")
         wrote(out, "the run record")
     if plot or gif:
         drawn = with_arrays(record)
@@ -159,7 +159,7 @@ def simulate(
         write_animation(drawn, scn, grid, gif, stride=stride, fps=fps, progress=not (as_json or is_quiet()))
         wrote(gif, "the animation")
     if as_json:
-        print(json.dumps(summary))
+        print(finite_json(summary))
     else:
         from rich.console import Console
 

@@ -27,6 +27,7 @@ from typing import Annotated
 
 import typer
 
+from ..io import finite_json
 from ._common import Quiet, Verbose, complete
 
 FORMATS = ("table", "csv", "json", "markdown", "latex")
@@ -176,7 +177,7 @@ def _emit(rows, fmt, sw, selected=None):
         stats = [f"{aggregate_key(m)}_{s}" for m in selected for s in ("mean", "ci95")]
     cols = swept + ["n", "success_rate", "clean_success_rate", *stats]
     if fmt == "json":
-        print(json.dumps({"sweep": sw.name, "cells": rows}))
+        print(finite_json({"sweep": sw.name, "cells": rows}))
         return
     if fmt == "csv":
         flat = [{k: (json.dumps(v) if isinstance(v, dict) else v) for k, v in r.items()} for r in rows]
