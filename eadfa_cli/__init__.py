@@ -13,9 +13,14 @@ load neither numpy nor numba.
 
 from __future__ import annotations
 
-from importlib import import_module
-from importlib.metadata import PackageNotFoundError, version
-from typing import TYPE_CHECKING
+import sys as _sys
+
+if _sys.argv and _sys.argv[0].rsplit("/", 1)[-1] == "eadfa":  # the console script: guard its start-up
+    from . import _startguard  # noqa: F401  (Ctrl-C while it imports: one line, exit 130)
+
+from importlib import import_module  # noqa: E402
+from importlib.metadata import PackageNotFoundError, version  # noqa: E402
+from typing import TYPE_CHECKING  # noqa: E402
 
 try:
     __version__ = version("eadfa")

@@ -11,6 +11,9 @@ import os
 import sys
 import warnings
 
+from . import _startguard  # first: Ctrl-C while the modules below import is one line
+
+# isort: split
 import typer
 
 from . import __version__
@@ -26,6 +29,7 @@ from .commands import sweep as sweep_cmd
 from .commands import warm as warm_cmd
 from .errors import EXIT_INPUT, EXIT_INTERNAL, EadfaError
 
+_startguard.release()
 HELP_OPTIONS = ["-h", "--help"]
 app = typer.Typer(
     name="eadfa",
@@ -128,6 +132,17 @@ def _interrupted(exc: BaseException) -> bool:
     return False
 
 
+def _broken_pipe(exc: BaseException) -> bool:
+    """A BrokenPipeError, or an error raised while handling one (rich re-raises as it cleans up)."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, BrokenPipeError):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
+
+
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
     """Warnings about the user's input as one line each; others as Python prints them."""
     from .errors import EadfaWarning
@@ -141,12 +156,71 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
 _python_showwarning = warnings.showwarning
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the program is (a KeyboardInterrupt: whatever cleans up after
+    Ctrl-C, a temporary output file, a sweep's workers, cleans up after it too)."""
+
+
+_SIGTERM_SEEN: list[int] = []
+
+
+def _on_sigterm(signum, frame):
+    _SIGTERM_SEEN.append(signum)
+    raise Terminated()
+
+
+def _stopped() -> None:
+    """The line and the exit code of an interrupted command: 130 after Ctrl-C, 143 after SIGTERM
+    (typer and click re-raise either as their own exceptions or return codes)."""
+    if _SIGTERM_SEEN:
+        error_line("terminated")
+        sys.exit(143)
+    error_line("interrupted")
+    sys.exit(130)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Console entry point: runs the app, turns every known error into one line + exit code."""
+    import signal
+
+    old_term = signal.signal(signal.SIGTERM, _on_sigterm) if _main_thread() else None
+    try:
+        _main(argv)
+    finally:
+        if old_term is not None:
+            signal.signal(signal.SIGTERM, old_term)
+
+
+def _main_thread() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
+
+
+def _quiet_broken_pipe() -> None:
+    """The reader of stdout has gone (``| head``, ``| true``): exit 0 and say nothing. What is
+    still buffered for stdout goes into a pipe of our own (its read end stays open until we exit),
+    so the interpreter's last flush neither fails nor prints a traceback."""
+    try:
+        r, w = os.pipe()
+        os.dup2(w, sys.stdout.fileno())
+        os.close(w)
+        _KEEP.append(r)
+    except (OSError, ValueError, AttributeError):
+        pass
+    sys.exit(0)
+
+
+_KEEP: list[int] = []
+
+
+def _main(argv: list[str] | None) -> None:
     warnings.showwarning = _show_warning
     no_args, usage, abort, click_exc, exit_exc = _click_exceptions()
     try:
         rv = command().main(args=argv, prog_name="eadfa", standalone_mode=False)
+        if sys.stdout is not None:
+            sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's exit
     except no_args as exc:  # bare `eadfa`: show the help, not an error
         if exc.ctx is not None:
             print(exc.ctx.get_help())
@@ -156,32 +230,35 @@ def main(argv: list[str] | None = None) -> None:
         where = cmd.partition(" ")[2]  # "plan" of "eadfa plan": the prefix already says eadfa
         error_line(f"{where + ': ' if where else ''}{exc.format_message()} (see {cmd} --help)")
         sys.exit(EXIT_INPUT)
-    except (KeyboardInterrupt, *abort):
-        error_line("interrupted")
-        sys.exit(130)
+    except BrokenPipeError:  # `eadfa ... | head`: before the generic handlers (click wraps nothing here)
+        _quiet_broken_pipe()
+    except SystemExit as exc:  # rich meets a closed pipe with SystemExit(1): a closed pipe is no error
+        if _broken_pipe(exc):
+            _quiet_broken_pipe()
+        raise
+    except (KeyboardInterrupt, *abort):  # Ctrl-C, or our SIGTERM (a KeyboardInterrupt too)
+        _stopped()
     except EadfaError as exc:
         error_line(str(exc))
         sys.exit(exc.exit_code)
     except exit_exc as exc:
         if exc.exit_code == 130:  # typer turns Ctrl-C into Exit(130)
-            error_line("interrupted")
+            _stopped()
         sys.exit(exc.exit_code)
     except click_exc as exc:
         error_line(exc.format_message())
         sys.exit(exc.exit_code)
-    except BrokenPipeError:  # `eadfa ... | head`
-        sys.stderr.close()
-        sys.exit(0)
     except Exception as exc:  # a bug: still one line, unless asked for the traceback
+        if _broken_pipe(exc):
+            _quiet_broken_pipe()
         if _interrupted(exc):  # Ctrl-C inside a library that wraps it (numba while compiling)
-            error_line("interrupted")
-            sys.exit(130)
+            _stopped()
         if os.environ.get("EADFA_DEBUG"):
             raise
         error_line(f"internal error: {type(exc).__name__}: {exc} (set EADFA_DEBUG=1 for the traceback)")
         sys.exit(EXIT_INTERNAL)
     if rv == 130:  # typer turns Ctrl-C into Exit(130), which click returns in non-standalone mode
-        error_line("interrupted")
+        _stopped()
     sys.exit(rv if isinstance(rv, int) else 0)
 
 

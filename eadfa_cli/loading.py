@@ -144,7 +144,7 @@ def parse_override(item: str) -> tuple[list[str], Any]:
     return key.split("."), parsed
 
 
-def apply_override(data: dict, keys: list[str], value: Any, item: str = "") -> None:
+def apply_override(data: dict, keys: list[str], value: Any, item: str = "", label: str = "--set") -> None:
     """Set ``data[k0][k1]...`` = value, making tables on the way. A key that meets a list is an
     index into it (``obstacles.2.start_time``: the third obstacle's start time); the entry must
     exist. ``item`` (the ``--set`` text) names the source of an error."""
@@ -155,7 +155,7 @@ def apply_override(data: dict, keys: list[str], value: Any, item: str = "") -> N
             where = ".".join(keys[:i])
             if not k.isdigit() or int(k) >= len(node):
                 raise ConfigError(f"{where}: {k!r} is not an index of its {len(node)} entries "
-                                  f"(0..{len(node) - 1})", source=f"--set {item}" if item else "--set")
+                                  f"(0..{len(node) - 1})", source=f"{label} {item}" if item else label)
             if last:
                 node[int(k)] = value
             else:
@@ -213,15 +213,19 @@ def format_validation_error(exc: ValidationError, model: type[BaseModel], source
     return f"{src + ': ' if src else ''}{key + ': ' if key else ''}{msg}{more}"
 
 
+#: how an override is named as the source of a value: the command line's, a sweep's keys
+OVERRIDES = ("--set", "sweep key")
+
+
 def _blame(key: str, loc: tuple, prefix: str, sources: dict[str, str], msg: str) -> str | None:
     """Where the value an error is about came from: a ``--set`` of that key or of a key below it
     (``robot.v_max.x=1`` makes robot.v_max a table), else the last source that set the key or a
     table above it; for an error of the whole config (no key), the last ``--set`` of a key the
     message names."""
     if not loc:
-        named = [src for k, src in sources.items() if src.startswith("--set") and k and k in msg]
+        named = [src for k, src in sources.items() if src.startswith(OVERRIDES) and k and k in msg]
         return named[-1] if named else None
-    below = [src for k, src in sources.items() if k.startswith(key + ".") and src.startswith("--set")]
+    below = [src for k, src in sources.items() if k.startswith(key + ".") and src.startswith(OVERRIDES)]
     if below:
         return below[-1]
     for n in range(len(loc), 0, -1):
@@ -240,11 +244,12 @@ def planner_preset(name: str) -> dict[str, Any]:
 
 
 def load_scenario(ref: str | None = None, overrides: list[str] | tuple[str, ...] = (),
-                  extra: dict[str, Any] | None = None) -> tuple[Scenario, dict[str, Any]]:
+                  extra: dict[str, Any] | None = None, label: str = "--set") -> tuple[Scenario, dict[str, Any]]:
     """Resolve default.toml + planner preset + scenario (a path or a bundled name) + ``extra``
     (a dict of keys, as the command line's ``--map/--start/--goal/--robot`` give) + the robot
     model named by ``robot.model`` + ``--set`` items.
 
+    ``label`` names the overrides in errors (``--set``; a sweep's: ``sweep key``).
     Returns the validated Scenario and the merged raw dict (with ``_base_dir``/``_source`` set)."""
     sources: dict[str, str] = {}
     default_path = bundled_dir("configs") / "default.toml"
@@ -277,8 +282,8 @@ def load_scenario(ref: str | None = None, overrides: list[str] | tuple[str, ...]
     if isinstance(model, str) and model in robots:
         data = deep_merge(data, read_config_file(robots[model]), sources, str(robots[model]))
     for item, keys, value in parsed:
-        apply_override(data, keys, value, item)
-        sources[".".join(keys)] = f"--set {item}"
+        apply_override(data, keys, value, item, label)
+        sources[".".join(keys)] = f"{label} {item}"
     try:
         scenario = Scenario.model_validate(data)
     except ValidationError as exc:

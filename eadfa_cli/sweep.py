@@ -11,7 +11,7 @@ import hashlib
 import itertools
 import json
 import os
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -225,21 +225,37 @@ def execute(spec: RunSpec) -> dict:
 
 def run_sweep(sw: SweepConfig, out_dir: Path, jobs: int, resume: bool, dask: str | None = None,
               on_done: Callable[[dict], None] | None = None, *, validate: bool = True,
-              force: bool = False, on_start: Callable[[int, int], None] | None = None) -> list[dict]:
+              force: bool = False, on_start: Callable[[int, int], None] | None = None,
+              dask_timeout: float = 10.0) -> list[dict]:
     """Run what is missing of ``sw`` into ``out_dir`` (``resume``: continue its runs.jsonl; a
     record of an error is run again). ``validate``: check every cell's configuration first
     (``sweepguard.validate_sweep``; pass False when already done). ``force``: resume even when
     the folder's sweep.json holds another configuration. The folder is locked while it runs.
-    ``on_start(runs done, runs in all)`` is called once every check has passed, before the first run."""
-    from .sweepguard import check_resume, folder_lock, validate_sweep
+    ``on_start(runs done, runs in all)`` is called once every check has passed, before the first run.
+    ``dask``: a scheduler address (connected, within ``dask_timeout`` s, before anything is
+    written) or a ``distributed.Client``."""
+    from .executors import connect_dask, run_all
+    from .sweepguard import validate_sweep
 
     runs_path = out_dir / "runs.jsonl"
-    meta = out_dir / "sweep.json"
     specs = run_specs(sw)
     if runs_path.exists() and not resume:
         raise ConfigError(f"{runs_path} exists: pass --resume to continue it, or choose another --out")
     if validate:
         validate_sweep(sw)
+    client = connect_dask(dask, dask_timeout) if isinstance(dask, str) else dask
+    try:
+        return _run_locked(sw, specs, out_dir, jobs, resume, client, on_done, force, on_start, run_all)
+    finally:
+        if isinstance(dask, str):
+            client.close()
+
+
+def _run_locked(sw, specs, out_dir, jobs, resume, client, on_done, force, on_start, run_all) -> list[dict]:
+    from .sweepguard import check_resume, folder_lock
+
+    runs_path = out_dir / "runs.jsonl"
+    meta = out_dir / "sweep.json"
     out_dir.mkdir(parents=True, exist_ok=True)
     with folder_lock(out_dir):
         if resume:
@@ -254,50 +270,13 @@ def run_sweep(sw: SweepConfig, out_dir: Path, jobs: int, resume: bool, dask: str
         atomic_write_text(meta, finite_json({"sweep": sw.model_dump(mode="json"), "runs": len(specs),
                                              "commit": source_commit(), "pid": os.getpid()}, indent=2))
         with runs_path.open("a", encoding="utf-8") as f:
-            for rec in _executor(todo, jobs, dask):
+            for rec in run_all(todo, execute, jobs, client):
                 f.write(finite_json(rec) + "\n")
                 f.flush()
                 done[rec["run_id"]] = rec
                 if on_done:
                     on_done(rec)
     return [done[s.run_id] for s in specs if s.run_id in done and s.run_id in wanted]
-
-
-def _executor(todo: list[RunSpec], jobs: int, dask: str | None) -> Iterator[dict]:
-    if not todo:
-        return
-    if dask:
-        try:
-            from distributed import Client, as_completed
-        except ImportError:
-            raise ConfigError("--dask needs the optional extra: pip install 'eadfa[dask]'") from None
-        client = dask if not isinstance(dask, str) else Client(dask)
-        try:
-            futures = client.map(execute, todo, pure=False)
-            for fut in as_completed(futures):
-                yield fut.result()
-        finally:
-            if isinstance(dask, str):
-                client.close()
-        return
-    if jobs <= 1:
-        for spec in todo:
-            yield execute(spec)
-        return
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    # not fork (the parent runs a progress thread); a fork server that has imported eadfa and
-    # loaded the cached kernels once, so each worker forked from it starts warm
-    if "forkserver" in mp.get_all_start_methods():
-        ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(["eadfa_cli._worker_warm"])
-    else:  # pragma: no cover - Windows, macOS without forkserver
-        ctx = mp.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
-        futs = [pool.submit(execute, s) for s in todo]
-        for fut in as_completed(futs):
-            yield fut.result()
 
 
 # ---------------------------------------------------------------------------------------------

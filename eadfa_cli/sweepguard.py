@@ -24,7 +24,10 @@ def validate_sweep(sw: SweepConfig) -> int:
     """Load every cell's configuration (the scenario, the planner, ``[base]`` and the cell's
     ``[grid]``/``[zip]`` values) and read each map it names once, before any run: the first
     problem is a ``ConfigError`` naming the cell and the key. Returns the number of cells."""
-    from .world import load_grid, prepare_scenario, resolve_map_path
+    from . import registry
+    from .loading import load_scenario
+    from .metrics.catalogue import check_settings
+    from .world import load_grid, resolve_map_path
 
     first = {}  # one spec per cell: the runs of a cell differ only by their seed
     for spec in run_specs(sw):
@@ -32,7 +35,9 @@ def validate_sweep(sw: SweepConfig) -> int:
     maps: set = set()
     for i, spec in enumerate(first.values(), start=1):
         try:
-            scn, raw = prepare_scenario(spec.source, list(spec.overrides), {})
+            scn, raw = load_scenario(spec.source, list(spec.overrides), {}, label="sweep key")
+            registry.discover(scn.plugins.modules)  # as world.prepare_scenario does for a run
+            check_settings(scn.metrics)
             check_plugins(scn)
             if scn.map.file and scn.scene is None:
                 m = scn.map

@@ -37,11 +37,11 @@ BIG = "".join(f'"g{i}" = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n' for i in range(7))  
 CELL = r"s\.toml: cell (\d+) of (\d+) \("
 CASES = [
     sweep_case("grid-key-typo", HEAD + '[grid]\n"local_planer.k_sat" = [1.0, 2.0]\n',
-               CELL + r".*local_planer\.k_sat=1\.0\): local_planer: unknown key; did you mean 'local_planner'"),
+               CELL + r".*local_planer\.k_sat=1\.0\): sweep key local_planer\.k_sat=1\.0: local_planer: unknown key; did you mean 'local_planner'"),
     sweep_case("grid-leaf-typo", HEAD + '[grid]\n"local_planner.k_satt" = [1.0]\n',
                CELL + r".*local_planner\.k_satt: unknown key; did you mean 'k_sat'"),
     sweep_case("grid-wrong-type-second-value", HEAD + '[grid]\n"local_planner.k_sat" = [1.0, "abc"]\n',
-               r"s\.toml: cell 2 of 2 \(.*local_planner\.k_sat=abc\): .*local_planner\.k_sat: .*valid number"),
+               r"s\.toml: cell 2 of 2 \(.*local_planner\.k_sat=abc\): sweep key local_planner\.k_sat=\"abc\": local_planner\.k_sat: .*valid number"),
     sweep_case("grid-out-of-range", HEAD + '[grid]\n"robot.radius" = [0.3, -1.0]\n',
                r"cell 2 of 2 .*robot\.radius: .*greater than 0"),
     sweep_case("grid-bool-for-number", HEAD + '[grid]\n"local_planner.dt" = [true]\n', r"local_planner\.dt"),
@@ -53,7 +53,7 @@ CASES = [
     sweep_case("zip-wrong-type", HEAD + '[zip]\n"robot.radius" = [0.3, "x"]\n"robot.v_max" = [0.5, 0.6]\n',
                r"cell 2 of 2 .*robot\.radius"),
     sweep_case("base-typo", HEAD + '[base]\n"robot.radiuss" = 0.3\n',
-               CELL + r".*robot\.radiuss: unknown key; did you mean 'radius'"),
+               CELL + r".*\): sweep key robot\.radiuss=0\.3: robot\.radiuss: unknown key; did you mean 'radius'"),
     sweep_case("base-wrong-type", HEAD + '[base]\n"sim.max_time" = "long"\n', CELL + r".*sim\.max_time"),
     sweep_case("base-index-out-of-range", HEAD + '[base]\n"obstacles.3.speed" = 1.0\n',
                r"cell 1 of 1 .*obstacles"),

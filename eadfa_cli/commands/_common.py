@@ -8,6 +8,7 @@ errors and warnings, ``-v`` adds what was resolved, loaded and compiled.
 
 from __future__ import annotations
 
+import contextlib
 import sys
 from typing import Annotated
 
@@ -131,6 +132,27 @@ def prepare_kernels(units, jobs: int | None = None) -> None:
     todo = warmup.cold(units)
     if todo:
         note(f"compiling kernels, once, ~{warmup.estimate_s(todo, jobs)} s")
-    report = warmup.ensure(units, jobs=jobs)
+    with deferred_interrupt():
+        report = warmup.ensure(units, jobs=jobs)
     for name, (how, seconds) in report.items():
         info(f"kernels {name}: {how} in {seconds:.2f} s")
+
+
+@contextlib.contextmanager
+def deferred_interrupt():
+    """Ctrl-C held until the block ends, then raised: numba loads its cached machine code through
+    ctypes callbacks, where a KeyboardInterrupt is printed as "Exception ignored" and lost."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    hit: list[int] = []
+    old = signal.signal(signal.SIGINT, lambda signum, frame: hit.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+        if hit:
+            raise KeyboardInterrupt

@@ -53,7 +53,10 @@ def sweep(
     force: Annotated[bool, typer.Option("--force", help="With --resume: continue even though the sweep's "
                                                         "configuration changed since OUT/sweep.json.")] = False,
     dask: Annotated[str | None, typer.Option(metavar="ADDRESS", help="A Dask distributed scheduler to run "
-                                                                     "on.")] = None,
+                                                                     "on (tcp://HOST:PORT).")] = None,
+    dask_timeout: Annotated[float, typer.Option("--dask-timeout", min=0.1, max=3600, metavar="S",
+                                                help="Give up connecting to --dask after this many "
+                                                     "seconds (exit 2).")] = 10.0,
     fmt: Annotated[str, typer.Option("--format", metavar="FORMAT", help="table | csv | json | markdown | "
                                                                         "latex (stdout).")] = "table",
     report: Annotated[bool, typer.Option("--report", help="Also write OUT/report.md (see `eadfa report`).")] = False,
@@ -99,6 +102,10 @@ def sweep(
     check_output_dir(out_dir, "--out", OUT_FILES + (REPORT_FILES if report else ()))
     if force and not resume:
         raise ConfigError("--force only applies with --resume", source="--force")
+    if dask is not None:
+        from ..executors import check_dask_address
+
+        check_dask_address(dask)
     total = check_sweep_size(sw)
     jobs = jobs or os.cpu_count() or 1
     info(f"sweep {sw.name}: {total} runs, {jobs} worker(s){', dask ' + dask if dask else ''}; out {out_dir}")
@@ -137,7 +144,7 @@ def sweep(
     task = None
     try:
         records = run_sweep(sw, out_dir, jobs, resume, dask, on_done, validate=False, force=force,
-                            on_start=on_start)
+                            on_start=on_start, dask_timeout=dask_timeout)
     finally:
         if progress is not None and task is not None:
             progress.stop()
