@@ -35,6 +35,7 @@ nav:
       - File formats: formats.md
       - Metrics: metrics.md
       - Conventions and exit codes: cli-conventions.md
+      - Errors, limits and refused inputs: errors.md
       - Pictures: pictures.md
   - Explanation:
       - The algorithm: algorithm.md
