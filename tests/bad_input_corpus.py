@@ -1,4 +1,4 @@
-"""The bad-input corpus's machinery, shared by ``test_bad_maps.py`` and ``test_bad_inputs.py``.
+"""The bad-input corpus's machinery, shared by the ``test_bad_*.py`` files.
 
 Every bad input must give the documented exit code (eadfa_cli/errors.py: 2 usage/config/input
 error, 3 planned but no path), exactly one stderr line ``eadfa: error: ...`` naming the offending
@@ -6,7 +6,11 @@ file / key / option and the problem, no traceback anywhere, nothing on stdout, a
 behind in the working folder (no output, no ``.OUT.png.*.part`` temp file).
 
 A case is (id, files, argv, exit code, regex for the one stderr line after "eadfa: error: "), or a
-``pytest.param`` of those. Its fixture files are generated in a tmp folder of its own.
+``pytest.param`` of those. Its fixture files are generated in a tmp folder of its own; besides
+text and bytes they can be folders, FIFOs, devices, sockets, links, sparse files and endless
+streams (the builders below). The cases run in this process (``run_inprocess``: the CLI's entry
+point ``main``, as the console script calls it, without an interpreter start-up per case;
+``test_bad_inputs.py`` checks that the console script says the same).
 """
 
 from __future__ import annotations
@@ -20,7 +24,6 @@ import socket
 import stat
 import subprocess
 import threading
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -304,30 +307,23 @@ def check_table(cases: list, at_least: int) -> None:
 
 
 def run_cases(request, tmp_path_factory, cases: list, test_name: str = "test_bad_input") -> dict:
-    """Run every case of this module that the session selected once, in parallel (each run is a
-    subprocess of ~0.5-1 s, mostly interpreter start-up): {case id: (CompletedProcess, files
-    before, files after)}."""
+    """Run every case of this module that the session selected once, in this process
+    (``run_inprocess``: the CLI's entry point, without an interpreter start-up per case):
+    {case id: (CompletedProcess, files before, files after)}."""
     selected = {item.callspec.params["case_id"] for item in request.session.items
                 if getattr(item, "originalname", None) == test_name and hasattr(item, "callspec")
                 and item.module is request.module}
     is_root = hasattr(os, "geteuid") and os.geteuid() == 0
-    jobs = []
+    results = {}
     for case in cases:
         cid, files, argv, _code, _pattern = case_values(case)
         if cid not in selected or (is_root and any(isinstance(v, Unreadable) for v in files.values())):
             continue
         folder = tmp_path_factory.mktemp(cid)
         write_files(folder, files)
-        jobs.append((cid, folder, argv))
-
-    def one(job):
-        cid, folder, argv = job
         before = snapshot(folder)
-        r = run_cli(*argv, cwd=folder)
-        return cid, (r, before, snapshot(folder))
-
-    with ThreadPoolExecutor(max_workers=max(2, min(8, (os.cpu_count() or 2) + 1))) as pool:
-        return dict(pool.map(one, jobs))
+        results[cid] = (run_inprocess(argv, folder), before, snapshot(folder))
+    return results
 
 
 def check_bad_input(run: tuple, code: int, pattern: str) -> None:

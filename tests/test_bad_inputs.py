@@ -180,6 +180,26 @@ def test_bad_input(corpus_runs, case_id, files, argv, code, pattern):
     check_bad_input(corpus_runs[case_id], code, pattern)
 
 
+def test_the_console_script_says_what_the_entry_point_says(tmp_path_factory):
+    """The corpus runs the CLI's entry point in this process; the installed console script (a new
+    interpreter) gives the same exit code and the same line, checked on two cases at once."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from bad_input_corpus import run_inprocess
+
+    picked = [c for c in CASES if c[0] in ("set-unknown-nested-key", "plot-is-directory")]
+    folders = []
+    for cid, files, argv, _code, _pattern in picked:
+        folder = tmp_path_factory.mktemp(f"script-{cid}")
+        write_files(folder, files)
+        folders.append((folder, argv))
+    with ThreadPoolExecutor(2) as pool:
+        scripts = list(pool.map(lambda fa: run_cli(*fa[1], cwd=fa[0]), folders))
+    for (folder, argv), script in zip(folders, scripts, strict=True):
+        here = run_inprocess(argv, folder)
+        assert (script.returncode, script.stderr, script.stdout) == (here.returncode, here.stderr, here.stdout)
+
+
 # ---------------------------------------------------------------------------------------------
 # positive controls
 
