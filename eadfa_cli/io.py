@@ -119,10 +119,12 @@ def check_output_path(path: str | os.PathLike, what: str = "output") -> Path:
     return target
 
 
-def check_output_dir(path: str | os.PathLike, what: str = "--out", files: tuple[str, ...] = ()) -> Path:
+def check_output_dir(path: str | os.PathLike, what: str = "--out", files: tuple[str, ...] = (),
+                     files_what: str = "output") -> Path:
     """An output folder: an existing folder (or a link to one) that is writable, or a new one
     whose nearest existing ancestor is a writable folder; ``files`` (names written in it) must
-    each pass ``check_output_path``. Returns the folder; creates nothing."""
+    each pass ``check_output_path`` (named ``files_what`` in the error). Returns the folder;
+    creates nothing."""
     d = Path(path)
     if not str(path):
         raise InputFileError(f"{what} folder is empty", source=repr(str(path)))
@@ -137,7 +139,7 @@ def check_output_dir(path: str | os.PathLike, what: str = "--out", files: tuple[
                                  source=str(d))
         _probe(d, d, what)
         for name in files:
-            check_output_path(d / name, f"{what} file")
+            check_output_path(d / name, files_what)
         return d
     ancestor = d.parent
     while not ancestor.exists() and ancestor != ancestor.parent:

@@ -49,7 +49,7 @@ def report(
     for d in out_dirs:  # every folder and output checked before the first report is written
         if not Path(d).is_dir():
             raise InputFileError("no such sweep folder" if not Path(d).exists() else "is not a folder", source=d)
-        check_output_dir(d, "DIR", ("report.md", "verdicts.json"))
+        check_output_dir(d, "DIR", ("report.md", "verdicts.json"), "report output")
         _check_runs(Path(d) / "runs.jsonl")
     if reproduction is not None:
         check_output_path(reproduction, "--reproduction")

@@ -69,7 +69,7 @@ def generate(
     folder = Path(out)
     if (folder / "index.json").exists():
         raise ConfigError(f"{folder / 'index.json'} exists: choose another --out", source="--out")
-    check_output_dir(folder, "--out", ("index.json",))
+    check_output_dir(folder, "--out", ("index.json",), "scenes output")
     extra: dict = {"scene": {"kind": kind, "seed": seed}}
     if map_file:
         extra["map"] = {"file": str(Path(map_file).resolve())}

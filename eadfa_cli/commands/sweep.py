@@ -99,7 +99,7 @@ def sweep(
     out_dir = Path(out or Path("out") / "sweeps" / sw.name)
     from ..io import check_output_dir
 
-    check_output_dir(out_dir, "--out", OUT_FILES + (REPORT_FILES if report else ()))
+    check_output_dir(out_dir, "--out", OUT_FILES + (REPORT_FILES if report else ()), "sweep output")
     if force and not resume:
         raise ConfigError("--force only applies with --resume", source="--force")
     if dask is not None:
