@@ -226,11 +226,13 @@ def execute(spec: RunSpec) -> dict:
 def run_sweep(sw: SweepConfig, out_dir: Path, jobs: int, resume: bool, dask: str | None = None,
               on_done: Callable[[dict], None] | None = None, *, validate: bool = True,
               force: bool = False, on_start: Callable[[int, int], None] | None = None,
-              dask_timeout: float = 10.0) -> list[dict]:
+              dask_timeout: float = 10.0, cell_hashes: dict[str, str | None] | None = None) -> list[dict]:
     """Run what is missing of ``sw`` into ``out_dir`` (``resume``: continue its runs.jsonl; a
     record of an error is run again). ``validate``: check every cell's configuration first
     (``sweepguard.validate_sweep``; pass False when already done). ``force``: resume even when
-    the folder's sweep.json holds another configuration. The folder is locked while it runs.
+    the folder's sweep.json holds another configuration, or its records another configuration of
+    their cell than ``cell_hashes`` (``validate_sweep``'s; computed when ``validate``). The
+    folder is locked while it runs.
     ``on_start(runs done, runs in all)`` is called once every check has passed, before the first run.
     ``dask``: a scheduler address (connected, within ``dask_timeout`` s, before anything is
     written) or a ``distributed.Client``."""
@@ -242,17 +244,19 @@ def run_sweep(sw: SweepConfig, out_dir: Path, jobs: int, resume: bool, dask: str
     if runs_path.exists() and not resume:
         raise ConfigError(f"{runs_path} exists: pass --resume to continue it, or choose another --out")
     if validate:
-        validate_sweep(sw)
+        cell_hashes = validate_sweep(sw)
     client = connect_dask(dask, dask_timeout) if isinstance(dask, str) else dask
     try:
-        return _run_locked(sw, specs, out_dir, jobs, resume, client, on_done, force, on_start, run_all)
+        return _run_locked(sw, specs, out_dir, jobs, resume, client, on_done, force, on_start, run_all,
+                           cell_hashes or {})
     finally:
         if isinstance(dask, str):
             client.close()
 
 
-def _run_locked(sw, specs, out_dir, jobs, resume, client, on_done, force, on_start, run_all) -> list[dict]:
-    from .sweepguard import check_resume, folder_lock
+def _run_locked(sw, specs, out_dir, jobs, resume, client, on_done, force, on_start, run_all,
+                cell_hashes) -> list[dict]:
+    from .sweepguard import check_record_hashes, check_resume, folder_lock
 
     runs_path = out_dir / "runs.jsonl"
     meta = out_dir / "sweep.json"
@@ -261,6 +265,8 @@ def _run_locked(sw, specs, out_dir, jobs, resume, client, on_done, force, on_sta
         if resume:
             check_resume(sw, out_dir, force)
         done = read_done(runs_path) if resume else {}
+        if done and not force:
+            check_record_hashes(done, cell_hashes, sw, runs_path)
         wanted = {s.run_id for s in specs}
         todo = [s for s in specs if s.run_id not in done]
         if on_start:

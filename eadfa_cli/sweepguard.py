@@ -20,11 +20,13 @@ def _cell_text(cell) -> str:
     return ", ".join(f"{k}={json.dumps(v) if not isinstance(v, str) else v}" for k, v in cell.key.items())
 
 
-def validate_sweep(sw: SweepConfig) -> int:
+def validate_sweep(sw: SweepConfig) -> dict[str, str | None]:
     """Load every cell's configuration (the scenario, the planner, ``[base]`` and the cell's
     ``[grid]``/``[zip]`` values) and read each map it names once, before any run: the first
-    problem is a ``ConfigError`` naming the cell and the key. Returns the number of cells."""
+    problem is a ``ConfigError`` naming the cell and the key. Returns each cell's config hash
+    by cell id, the hash its runs record (None for a generated scene: each seed has its own)."""
     from . import registry
+    from .config import config_hash
     from .loading import load_scenario
     from .metrics.catalogue import check_settings
     from .world import load_grid, resolve_map_path
@@ -33,6 +35,7 @@ def validate_sweep(sw: SweepConfig) -> int:
     for spec in run_specs(sw):
         first.setdefault(spec.cell.cell_id, spec)
     maps: set = set()
+    hashes: dict[str, str | None] = {}
     for i, spec in enumerate(first.values(), start=1):
         try:
             scn, raw = load_scenario(spec.source, list(spec.overrides), {}, label="sweep key")
@@ -50,7 +53,25 @@ def validate_sweep(sw: SweepConfig) -> int:
         except EadfaError as exc:
             where = f"cell {i} of {len(first)} ({_cell_text(spec.cell)})"
             raise ConfigError(f"{where}: {exc}", source=sw.source or None) from None
-    return len(first)
+        hashes[spec.cell.cell_id] = config_hash(scn) if scn.scene is None else None
+    return hashes
+
+
+def check_record_hashes(done: dict[str, dict], hashes: dict[str, str | None], sw: SweepConfig,
+                        runs_path: Path) -> None:
+    """Refuse to ``--resume`` over records made with another configuration of their cell than
+    the one the cell has now (a scenario file, a preset, a map setting or a default changed
+    since): their config hash differs from the cell's."""
+    from .sweep import cells
+
+    stale = [r for r in done.values() if hashes.get(r.get("cell_id")) and r.get("config_hash")
+             and r["config_hash"] != hashes[r["cell_id"]]]
+    if stale:
+        cell = next(c for c in cells(sw) if c.cell_id == stale[0]["cell_id"])
+        raise ConfigError(f"{len(stale)} of its runs were made with another configuration than their cell has now "
+                          f"(first: {_cell_text(cell)}, config hash {stale[0]['config_hash']}, now "
+                          f"{hashes[cell.cell_id]}): a scenario file, preset or default changed; choose another "
+                          "--out, or pass --force", source=str(runs_path))
 
 
 def check_plugins(scn) -> None:

@@ -176,6 +176,28 @@ def test_resume_after_a_changed_grid_refuses_then_force_continues(done_sweep, tm
     assert len(_lines(w)) == 6  # the two runs of the new cell (k_sat 3) only
 
 
+def test_resume_after_a_changed_scenario_file_refuses_then_force_keeps_the_runs(done_sweep, tmp_path):
+    from eadfa_cli.config import config_hash
+    from eadfa_cli.loading import load_scenario
+
+    w = _copy(done_sweep, tmp_path)
+    (w / "tiny.toml").write_text(TINY.replace("radius = 0.3", "radius = 0.25"))
+    argv = ["sweep", "s.toml", "--out", "o", "--jobs", "1", "--resume", "-q", "--runs", "3"]
+    r = run_inprocess(argv, w)
+    assert r.returncode == 2, r.stderr
+    old = _lines(w)[0]["config_hash"]
+    now = config_hash(load_scenario(str(w / "tiny.toml"), ['planner="ea-dfa"', "local_planner.k_sat=1.0"])[0])
+    assert old != now
+    assert r.stderr.splitlines() == [
+        f"eadfa: error: o/runs.jsonl: 4 of its runs were made with another configuration than their cell has now "
+        f"(first: scenario=tiny.toml, planner=ea-dfa, local_planner.k_sat=1.0, config hash {old}, now {now}): a "
+        "scenario file, preset or default changed; choose another --out, or pass --force"]
+    assert len(_lines(w)) == 4
+    r = run_inprocess([*argv, "--force"], w)
+    assert r.returncode == 0, r.stderr
+    assert len(_lines(w)) == 6  # the old runs kept, the third seed of each cell added
+
+
 def test_a_locked_folder_is_refused_naming_the_holder(done_sweep, tmp_path):
     from eadfa_cli.sweepguard import folder_lock
 

@@ -51,7 +51,8 @@ def sweep(
                                                           "missing (and the runs that ended in an "
                                                           "error).")] = False,
     force: Annotated[bool, typer.Option("--force", help="With --resume: continue even though the sweep's "
-                                                        "configuration changed since OUT/sweep.json.")] = False,
+                                                        "configuration (or a cell's) changed since its "
+                                                        "runs.")] = False,
     dask: Annotated[str | None, typer.Option(metavar="ADDRESS", help="A Dask distributed scheduler to run "
                                                                      "on (tcp://HOST:PORT).")] = None,
     dask_timeout: Annotated[float, typer.Option("--dask-timeout", min=0.1, max=3600, metavar="S",
@@ -111,7 +112,8 @@ def sweep(
     info(f"sweep {sw.name}: {total} runs, {jobs} worker(s){', dask ' + dask if dask else ''}; out {out_dir}")
     if (out_dir / "runs.jsonl").exists() and not resume:
         raise ConfigError(f"{out_dir / 'runs.jsonl'} exists: pass --resume to continue it, or choose another --out")
-    info(f"checked the configuration of {validate_sweep(sw)} cells")
+    cell_hashes = validate_sweep(sw)
+    info(f"checked the configuration of {len(cell_hashes)} cells")
     if dask is None:  # the workers fork from a process that loads the kernels: compile them first, once
         from ..loading import load_scenario
         from ..warmup import units_for
@@ -144,7 +146,7 @@ def sweep(
     task = None
     try:
         records = run_sweep(sw, out_dir, jobs, resume, dask, on_done, validate=False, force=force,
-                            on_start=on_start, dask_timeout=dask_timeout)
+                            on_start=on_start, dask_timeout=dask_timeout, cell_hashes=cell_hashes)
     finally:
         if progress is not None and task is not None:
             progress.stop()
