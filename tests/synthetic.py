@@ -18,13 +18,16 @@ def write_sweep(out: Path, sw: SweepConfig, metrics) -> Path:
     :data:`RUN` for every run of ``sw``; returns ``out``."""
     out.mkdir(parents=True, exist_ok=True)
     (out / "sweep.json").write_text(json.dumps({"sweep": sw.model_dump(mode="json"), "runs": 0}))
+    from eadfa_cli.sweepguard import validate_sweep
+
+    hashes = validate_sweep(sw)  # the config hash each cell's runs record (--resume checks it)
     lines = []
     for c in cells(sw):
         for i in range(sw.runs):
             seed = sw.seed + i
             m = {**RUN, **metrics(c, seed)}
             lines.append(json.dumps({"run_id": f"{c.cell_id}-{seed}", "cell_id": c.cell_id, **c.key, "seed": seed,
-                                     "config_hash": "0123456789abcdef", "version": "0.1.0", "error": None, **m}))
+                                     "config_hash": hashes[c.cell_id], "version": "0.1.0", "error": None, **m}))
     (out / "runs.jsonl").write_text("\n".join(lines) + "\n")
     return out
 

@@ -34,7 +34,7 @@ def test_ctrl_c_during_gif_export_leaves_nothing(tmp_path):
     proc = _start_long_gif(tmp_path)
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130
+    assert proc.returncode == 130, err
     assert err.strip().splitlines()[-1] == "eadfa: error: interrupted" and "Traceback" not in err
     assert out == ""
     # the plot is written after the GIF frames are drawn... or before: either way never half a file
