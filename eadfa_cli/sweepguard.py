@@ -124,11 +124,6 @@ def check_resume(sw: SweepConfig, out_dir: Path, force: bool) -> None:
                           "would mix two sweeps; choose another --out, or pass --force", source=str(meta))
 
 
-def error_records(records: dict[str, dict]) -> int:
-    """How many of a runs.jsonl's records are errors (they are run again on --resume)."""
-    return sum(1 for r in records.values() if r.get("error"))
-
-
 @contextlib.contextmanager
 def folder_lock(out_dir: Path) -> Iterator[None]:
     """An exclusive lock on the sweep folder for as long as the block runs: a second sweep into
