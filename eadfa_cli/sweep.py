@@ -10,7 +10,8 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
-from collections.abc import Callable, Iterator
+import os
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -19,12 +20,11 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError,
 
 from .bundled import bundled_configs, resolve_ref
 from .errors import ConfigError
-from .io import atomic_write_text
+from .io import atomic_write_text, finite_json
 from .loading import format_validation_error, read_config_file
+from .runlog import METRICS, count_bad_lines, parse_runs, read_done  # noqa: F401 (the sweep's API)
+from .runlog import get_dotted as _get
 from .stats import summarise
-
-METRICS = ("length", "travel_time", "avg_speed", "min_gap", "heading_change_deg", "steps", "step_ms",
-           "collisions.static", "collisions.dynamic")
 
 
 def aggregated_metrics() -> tuple[str, ...]:
@@ -54,6 +54,12 @@ class SweepConfig(BaseModel):
     grid: dict[str, list[Any]] = Field(default_factory=dict, description="dotted key -> values (product)")
     zip: dict[str, list[Any]] = Field(default_factory=dict, description="dotted key -> values (zipped)")
     _base_dir: Path | None = PrivateAttr(None)  # the sweep file's folder: scenario paths are relative to it
+    _source: str = PrivateAttr("")  # the sweep file, for messages
+
+    @property
+    def source(self) -> str:
+        """The file the sweep was read from ('' when built in code)."""
+        return self._source
 
     def scenario_ref(self, entry: str) -> str:
         """Where a ``scenarios`` entry is read from: a bundled name as it is; a file path relative to
@@ -93,6 +99,7 @@ def load_sweep(ref: str) -> SweepConfig:
     except ValidationError as exc:
         raise ConfigError(format_validation_error(exc, SweepConfig, {}), source=str(path)) from None
     sw._base_dir = path.parent
+    sw._source = str(path)
     return sw
 
 
@@ -116,7 +123,31 @@ class Cell:
         return hashlib.sha256(blob.encode()).hexdigest()[:12]
 
 
+#: a sweep of more runs than this is refused before any is listed (cells x runs)
+MAX_SWEEP_RUNS = 100_000
+
+
+def count_cells(sw: SweepConfig) -> int:
+    """How many cells ``cells(sw)`` lists, from the lengths of its lists alone."""
+    n = len(sw.scenarios) * len(sw.planners)
+    for vals in sw.grid.values():
+        n *= len(vals)
+    return n * (len(next(iter(sw.zip.values()))) if sw.zip else 1)
+
+
+def check_sweep_size(sw: SweepConfig) -> int:
+    """The number of runs of ``sw``; a ``ConfigError`` when it is over ``MAX_SWEEP_RUNS`` (counted,
+    never listed: a grid of 10^7 cells is refused at once)."""
+    n_cells = count_cells(sw)
+    total = n_cells * sw.runs
+    if total > MAX_SWEEP_RUNS:
+        raise ConfigError(f"{total} runs ({n_cells} cells x {sw.runs} runs each) is more than the limit of "
+                          f"{MAX_SWEEP_RUNS}: split the sweep", source=sw.source or None)
+    return total
+
+
 def cells(sw: SweepConfig) -> list[Cell]:
+    check_sweep_size(sw)
     grid_keys = list(sw.grid)
     grid_vals = [sw.grid[k] for k in grid_keys]
     zip_keys = list(sw.zip)
@@ -192,109 +223,70 @@ def execute(spec: RunSpec) -> dict:
     return rec
 
 
-def parse_runs(data: bytes) -> tuple[dict[str, dict], int]:
-    """Records of runs.jsonl by run_id (the last line of a run wins), and the byte length of the
-    complete lines: a torn last line (killed mid-write) ends the parse."""
-    done: dict[str, dict] = {}
-    good_end = 0
-    for line in data.splitlines(keepends=True):
-        if not line.endswith(b"\n"):
-            break
-        try:
-            rec = json.loads(line)
-        except json.JSONDecodeError:
-            break
-        if isinstance(rec, dict) and "run_id" in rec and "cell_id" in rec:
-            done[rec["run_id"]] = rec
-        good_end += len(line)
-    return done, good_end
-
-
-def read_done(path: Path) -> dict[str, dict]:
-    """Finished runs in runs.jsonl by run_id; a torn last line is cut off the file."""
-    if not path.exists():
-        return {}
-    data = path.read_bytes()
-    done, good_end = parse_runs(data)
-    if good_end != len(data):  # cut the torn tail so appends start on a fresh line
-        with path.open("r+b") as f:
-            f.truncate(good_end)
-    return done
-
-
 def run_sweep(sw: SweepConfig, out_dir: Path, jobs: int, resume: bool, dask: str | None = None,
-              on_done: Callable[[dict], None] | None = None) -> list[dict]:
-    out_dir.mkdir(parents=True, exist_ok=True)
+              on_done: Callable[[dict], None] | None = None, *, validate: bool = True,
+              force: bool = False, on_start: Callable[[int, int], None] | None = None,
+              dask_timeout: float = 10.0, cell_hashes: dict[str, str | None] | None = None) -> list[dict]:
+    """Run what is missing of ``sw`` into ``out_dir`` (``resume``: continue its runs.jsonl; a
+    record of an error is run again). ``validate``: check every cell's configuration first
+    (``sweepguard.validate_sweep``; pass False when already done). ``force``: resume even when
+    the folder's sweep.json holds another configuration, or its records another configuration of
+    their cell than ``cell_hashes`` (``validate_sweep``'s; computed when ``validate``). The
+    folder is locked while it runs.
+    ``on_start(runs done, runs in all)`` is called once every check has passed, before the first run.
+    ``dask``: a scheduler address (connected, within ``dask_timeout`` s, before anything is
+    written) or a ``distributed.Client``."""
+    from .executors import connect_dask, run_all
+    from .sweepguard import validate_sweep
+
     runs_path = out_dir / "runs.jsonl"
-    meta = out_dir / "sweep.json"
     specs = run_specs(sw)
     if runs_path.exists() and not resume:
         raise ConfigError(f"{runs_path} exists: pass --resume to continue it, or choose another --out")
-    done = read_done(runs_path) if resume else {}
-    wanted = {s.run_id for s in specs}
-    todo = [s for s in specs if s.run_id not in done]
-    from .provenance import source_commit
+    if validate:
+        cell_hashes = validate_sweep(sw)
+    client = connect_dask(dask, dask_timeout) if isinstance(dask, str) else dask
+    try:
+        return _run_locked(sw, specs, out_dir, jobs, resume, client, on_done, force, on_start, run_all,
+                           cell_hashes or {})
+    finally:
+        if isinstance(dask, str):
+            client.close()
 
-    atomic_write_text(meta, json.dumps({"sweep": sw.model_dump(mode="json"), "runs": len(specs),
-                                        "commit": source_commit()}, indent=2))
-    with runs_path.open("a", encoding="utf-8") as f:
-        for rec in _executor(todo, jobs, dask):
-            f.write(json.dumps(rec) + "\n")
-            f.flush()
-            done[rec["run_id"]] = rec
-            if on_done:
-                on_done(rec)
+
+def _run_locked(sw, specs, out_dir, jobs, resume, client, on_done, force, on_start, run_all,
+                cell_hashes) -> list[dict]:
+    from .sweepguard import check_record_hashes, check_resume, folder_lock
+
+    runs_path = out_dir / "runs.jsonl"
+    meta = out_dir / "sweep.json"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with folder_lock(out_dir):
+        if resume:
+            check_resume(sw, out_dir, force)
+        done = read_done(runs_path) if resume else {}
+        if done and not force:
+            check_record_hashes(done, cell_hashes, sw, runs_path)
+        wanted = {s.run_id for s in specs}
+        todo = [s for s in specs if s.run_id not in done]
+        if on_start:
+            on_start(len(specs) - len(todo), len(specs))
+        from .provenance import source_commit
+
+        atomic_write_text(meta, finite_json({"sweep": sw.model_dump(mode="json"), "runs": len(specs),
+                                             "commit": source_commit(), "pid": os.getpid()}, indent=2))
+        with runs_path.open("a", encoding="utf-8") as f:
+            for rec in run_all(todo, execute, jobs, client):
+                f.write(finite_json(rec) + "\n")
+                f.flush()
+                done[rec["run_id"]] = rec
+                if on_done:
+                    on_done(rec)
     return [done[s.run_id] for s in specs if s.run_id in done and s.run_id in wanted]
-
-
-def _executor(todo: list[RunSpec], jobs: int, dask: str | None) -> Iterator[dict]:
-    if not todo:
-        return
-    if dask:
-        try:
-            from distributed import Client, as_completed
-        except ImportError:
-            raise ConfigError("--dask needs the optional extra: pip install 'eadfa[dask]'") from None
-        client = dask if not isinstance(dask, str) else Client(dask)
-        try:
-            futures = client.map(execute, todo, pure=False)
-            for fut in as_completed(futures):
-                yield fut.result()
-        finally:
-            if isinstance(dask, str):
-                client.close()
-        return
-    if jobs <= 1:
-        for spec in todo:
-            yield execute(spec)
-        return
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    # not fork (the parent runs a progress thread); a fork server that has imported eadfa and
-    # loaded the cached kernels once, so each worker forked from it starts warm
-    if "forkserver" in mp.get_all_start_methods():
-        ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(["eadfa_cli._worker_warm"])
-    else:  # pragma: no cover - Windows, macOS without forkserver
-        ctx = mp.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
-        futs = [pool.submit(execute, s) for s in todo]
-        for fut in as_completed(futs):
-            yield fut.result()
 
 
 # ---------------------------------------------------------------------------------------------
 # aggregation
-
-
-def _get(rec: dict, dotted: str):
-    v: Any = rec
-    for p in dotted.split("."):
-        if not isinstance(v, dict) or p not in v:
-            return None
-        v = v[p]
-    return v
 
 
 def aggregate(records: list[dict], sw: SweepConfig) -> list[dict]:

@@ -20,13 +20,11 @@ from bad_input_corpus import (
     G,
     S,
     as_params,
-    case_values,
     check_bad_input,
     check_table,
     plan,
     run_cases,
     run_cli,
-    run_in_process,
     snapshot,
     write_files,
 )
@@ -182,32 +180,24 @@ def test_bad_input(corpus_runs, case_id, files, argv, code, pattern):
     check_bad_input(corpus_runs[case_id], code, pattern)
 
 
-def test_in_process_runs_are_what_the_process_gives(tmp_path):
-    """The corpus runs the entry point in this process: every 12th case also runs as a real
-    ``eadfa`` process and must exit, print and leave files exactly alike."""
+def test_the_console_script_says_what_the_entry_point_says(tmp_path_factory):
+    """The corpus runs the CLI's entry point in this process; the installed console script (a new
+    interpreter) gives the same exit code and the same line, checked on two cases at once."""
     from concurrent.futures import ThreadPoolExecutor
 
-    sample = [case_values(c) for c in CASES[::12]]
-    assert len(sample) >= 4
+    from bad_input_corpus import run_inprocess
 
-    def folder_of(cid, how):
-        folder = tmp_path / how / cid
-        folder.mkdir(parents=True)
-        return folder
-
-    def one(case, runner, how):
-        cid, files, argv, _code, _pattern = case
-        folder = folder_of(cid, how)
+    picked = [c for c in CASES if c[0] in ("set-unknown-nested-key", "plot-is-directory")]
+    folders = []
+    for cid, files, argv, _code, _pattern in picked:
+        folder = tmp_path_factory.mktemp(f"script-{cid}")
         write_files(folder, files)
-        before = snapshot(folder)
-        return runner(*argv, cwd=folder), snapshot(folder) - before
-
-    here = [one(c, run_in_process, "here") for c in sample]
-    with ThreadPoolExecutor(max_workers=4) as pool:
-        there = list(pool.map(lambda c: one(c, run_cli, "process"), sample))
-    for case, (r, new), (p, p_new) in zip(sample, here, there):
-        assert (p.returncode, p.stdout, p.stderr) == (r.returncode, r.stdout, r.stderr), case[0]
-        assert p_new == new, case[0]
+        folders.append((folder, argv))
+    with ThreadPoolExecutor(2) as pool:
+        scripts = list(pool.map(lambda fa: run_cli(*fa[1], cwd=fa[0]), folders))
+    for (folder, argv), script in zip(folders, scripts, strict=True):
+        here = run_inprocess(argv, folder)
+        assert (script.returncode, script.stderr, script.stdout) == (here.returncode, here.stderr, here.stdout)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -24,6 +24,7 @@ from typing import Annotated
 
 import typer
 
+from ..io import finite_json
 from ._common import Quiet, Verbose, complete
 
 KINDS = ("clutter", "pairs", "blocks")
@@ -52,10 +53,9 @@ def generate(
     verbose: Verbose = False,
 ) -> int:
     """Write seeded scenes as scenario files plus an index."""
-    import json
 
     from ..errors import ConfigError
-    from ..io import atomic_write_text
+    from ..io import atomic_write_text, check_output_dir
     from ..scenes import write_ros_map
     from ..world import prepare_scenario, scene_world
     from ._common import info, prepare_kernels, print_list, set_verbosity, wrote
@@ -72,8 +72,7 @@ def generate(
     folder = Path(out)
     if (folder / "index.json").exists():
         raise ConfigError(f"{folder / 'index.json'} exists: choose another --out", source="--out")
-    if folder.exists() and not folder.is_dir():
-        raise ConfigError("is not a folder", source=str(folder))
+    check_output_dir(folder, "--out", ("index.json",), "scenes output")
     extra: dict = {"scene": {"kind": kind, "seed": seed}}
     if map_file:
         extra["map"] = {"file": str(Path(map_file).resolve())}
@@ -94,9 +93,9 @@ def generate(
         if kind != "pairs":
             write_ros_map(world.grid, folder / f"{name}.yaml")
             doc["map"] = {**doc["map"], "file": f"{name}.yaml", "format": "ros", "resolution": None}
-        atomic_write_text(folder / f"{name}.json", json.dumps(doc, indent=1), "scene")
+        atomic_write_text(folder / f"{name}.json", finite_json(doc, indent=1), "scene")
         index.append({"file": f"{name}.json", "scene_seed": seed + i, **world.raw["_scene"]})
-    atomic_write_text(folder / "index.json", json.dumps({"kind": kind, "seed": seed, "count": count,
+    atomic_write_text(folder / "index.json", finite_json({"kind": kind, "seed": seed, "count": count,
                                                          "scenes": index}, indent=1), "index")
     maps = "" if kind == "pairs" else ", each with its ROS map NAME.yaml + NAME.pgm"
     last = "" if count == 1 else f" … {kind}-{count - 1:04d}.json"
