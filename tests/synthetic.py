@@ -34,7 +34,11 @@ def write_sweep(out: Path, sw: SweepConfig, metrics) -> Path:
 
 def verdicts(out: Path) -> dict[tuple[str, str], dict]:
     """verdicts.json of a written report, by (claim id, group)."""
-    return {(v["id"], v["group"]): v for v in json.loads((out / "verdicts.json").read_text(encoding="utf-8"))}
+    def strict(token):  # RFC 8259 JSON: no NaN or Infinity tokens
+        raise ValueError(f"verdicts.json holds {token}")
+
+    doc = json.loads((out / "verdicts.json").read_text(encoding="utf-8"), parse_constant=strict)
+    return {(v["id"], v["group"]): v for v in doc}
 
 
 def holds(out: Path) -> dict[str, object]:

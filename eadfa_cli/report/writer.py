@@ -9,7 +9,7 @@ from importlib import metadata
 from pathlib import Path
 
 from ..errors import InputFileError
-from ..io import atomic_write_text
+from ..io import atomic_write_text, finite_json
 from ..render.tables import text_table
 from ..sweep import SweepConfig, cells, parse_runs, run_specs
 from .cells import summarise_cells
@@ -151,7 +151,7 @@ def write_report(out_dir: Path, metrics: list[str] | None = None) -> Path:
             if mine:
                 lines += [title, "", *(v.line() for v in mine), ""]
         atomic_write_text(out_dir / "verdicts.json",
-                          json.dumps([v.as_json() for v in section.verdicts], indent=1, ensure_ascii=False) + "\n",
+                          finite_json([v.as_json() for v in section.verdicts], indent=1, ensure_ascii=False) + "\n",
                           "report")
     lines += ["## Cells", "", *cells_table(sums, sw), ""]
     lines += metrics_section(sums, sw, metrics)
