@@ -101,7 +101,7 @@ def segment_box(ax, ay, bx, by, x0, y0, x1, y1, samples=0):
         return point_box(ax + t * (bx - ax), ay + t * (by - ay), x0, y0, x1, y1)
 
     lo, hi = 0.0, 1.0
-    for _ in range(200):
+    for _ in range(90):  # the interval shrinks by 2/3 each time: below 1e-15 of the segment
         m1 = lo + (hi - lo) / 3
         m2 = hi - (hi - lo) / 3
         if f(m1) <= f(m2):
@@ -117,11 +117,17 @@ def segment_clearance(occ, res, ox, oy, a, b):
     best = math.inf
     for p in (a, b):
         best = min(best, max(0.0, min(p[0] - ox, ox + cols * res - p[0], p[1] - oy, oy + rows * res - p[1])))
+    sx0, sx1 = min(a[0], b[0]), max(a[0], b[0])  # the segment's bounding box
+    sy0, sy1 = min(a[1], b[1]), max(a[1], b[1])
     for r in range(rows):
         for c in range(cols):
             if occ[r][c]:
-                best = min(best, segment_box(a[0], a[1], b[0], b[1], ox + c * res, oy + r * res,
-                                             ox + (c + 1) * res, oy + (r + 1) * res))
+                x0, y0, x1, y1 = ox + c * res, oy + r * res, ox + (c + 1) * res, oy + (r + 1) * res
+                # the segment lies in its bounding box, so it is no closer to the square than the
+                # box is: a square that far cannot lower the best found
+                gap = math.hypot(max(x0 - sx1, 0.0, sx0 - x1), max(y0 - sy1, 0.0, sy0 - y1))
+                if gap < best:
+                    best = min(best, segment_box(a[0], a[1], b[0], b[1], x0, y0, x1, y1))
     return best
 
 
