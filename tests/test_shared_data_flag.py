@@ -34,23 +34,40 @@ def run_data_tests(tmp_path, data_dir, require):
     return r, counts, messages
 
 
+CASES = {(layout, require) for layout in ("empty-folder", "no-folder") for require in (None, "1")} | {("none", "0")}
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """Every (layout, flag) case's pytest subprocess, run side by side: {case: (folder, result)}."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    folders = {}
+    for layout, require in sorted(CASES, key=str):  # made here: tmp_path_factory is not thread-safe
+        tmp = tmp_path_factory.mktemp(f"{layout}-flag-{require or 'unset'}")
+        if layout == "empty-folder":
+            (tmp / "data").mkdir()
+        folders[(layout, require)] = tmp
+
+    def one(case):
+        tmp = folders[case]
+        return case, (tmp / "data", run_data_tests(tmp, tmp / "data", case[1]))
+
+    with ThreadPoolExecutor(max_workers=len(CASES)) as pool:
+        return dict(pool.map(one, folders))
+
+
 @pytest.mark.parametrize("layout", ["empty-folder", "no-folder"])
-def test_missing_data_skips_without_the_flag(tmp_path, layout):
-    data = tmp_path / "data"
-    if layout == "empty-folder":
-        data.mkdir()
-    r, counts, messages = run_data_tests(tmp_path, data, require=None)
+def test_missing_data_skips_without_the_flag(runs, layout):
+    _data, (r, counts, messages) = runs[(layout, None)]
     assert r.returncode == 0, r.stdout + r.stderr
     assert counts == {"tests": N_DATA_TESTS, "failures": 0, "errors": 0, "skipped": N_DATA_TESTS}, r.stdout
     assert all("external test data not found" in m for m in messages), messages
 
 
 @pytest.mark.parametrize("layout", ["empty-folder", "no-folder"])
-def test_missing_data_fails_with_the_flag(tmp_path, layout):
-    data = tmp_path / "data"
-    if layout == "empty-folder":
-        data.mkdir()
-    r, counts, messages = run_data_tests(tmp_path, data, require="1")
+def test_missing_data_fails_with_the_flag(runs, layout):
+    data, (r, counts, messages) = runs[(layout, "1")]
     assert r.returncode == 1, r.stdout + r.stderr
     # a missing folder fails in the marker's fixture (a setup error), missing files in the test
     assert counts["tests"] == N_DATA_TESTS and counts["skipped"] == 0, r.stdout
@@ -60,6 +77,6 @@ def test_missing_data_fails_with_the_flag(tmp_path, layout):
         assert "external test data not found" in m and str(data) in m and "EADFA_REQUIRE_DATA=1 requires it" in m, m
 
 
-def test_flag_zero_means_off(tmp_path):
-    r, counts, _ = run_data_tests(tmp_path, tmp_path / "none", require="0")
+def test_flag_zero_means_off(runs):
+    _data, (r, counts, _) = runs[("none", "0")]
     assert r.returncode == 0 and counts["skipped"] == N_DATA_TESTS, r.stdout
