@@ -124,7 +124,8 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
         gap_static, gap_dynamic = stepper.step(goal, k, target, command, seen)
         x, y, t = stepper.x, stepper.y, stepper.t
         watch.push(x, y, stepper.w)
-        watch.progress(t, goal, math.hypot(goal[0] - x, goal[1] - y), moving_within(stepper.dyn, x, y, reach))
+        if recovery is not None:  # the no-progress trigger's clock: only a recovery reads it
+            watch.progress(t, goal, math.hypot(goal[0] - x, goal[1] - y), moving_within(stepper.dyn, x, y, reach))
         if d_target >= lp_cfg.goal_tolerance:
             ev = watch.stuck_event(t, x, y, gap_static, gap_dynamic, stepper.dyn, robot.safety_distance)
             if ev is not None:

@@ -94,6 +94,12 @@ class StillWatch:
         """Every pose of the last ``stuck_time`` within ``stuck_dist`` of the present one."""
         if self.count < self.n_still + 1:
             return False
+        # the window's first pose alone settles it whenever it is too far (the usual case of a
+        # moving robot): the same distance as below, so the same answer, without the window
+        first = self.buf[(self.count - 1 - self.n_still) % self.n]
+        last = self.buf[(self.count - 1) % self.n]
+        if not np.hypot(first[0] - last[0], first[1] - last[1]) < self.cfg.stuck_dist:
+            return False
         h = self._last(self.n_still + 1)
         d = np.hypot(h[:, 0] - h[-1, 0], h[:, 1] - h[-1, 1])
         return bool(d.max() < self.cfg.stuck_dist)
