@@ -68,20 +68,26 @@ def obstacle_position(motions, legs, i, t):
 
 
 @njit
+def _set_state(motions, legs, i, t_now, t_next, eps, o):
+    """``o`` = obstacle i where its motion is at ``t_now``, moving as it goes from there to where
+    it is at ``t_next`` within ``eps`` s (the forward difference), its half side and shape."""
+    ax, ay = obstacle_position(motions, legs, i, t_now)
+    bx, by = obstacle_position(motions, legs, i, t_next)
+    o.x = ax
+    o.y = ay
+    o.vx = (bx - ax) / eps
+    o.vy = (by - ay) / eps
+    o.half = motions[i].half
+    o.disc = motions[i].disc
+
+
+@njit
 def obstacle_states(motions, legs, t, out):
     """``out[i]`` = centre, velocity, half side (a disc: radius) and shape of obstacle i at time t.
     The velocity is the forward difference over 1 ms, exact on a straight leg."""
     eps = 1e-3
     for i in range(motions.shape[0]):
-        ax, ay = obstacle_position(motions, legs, i, t)
-        bx, by = obstacle_position(motions, legs, i, t + eps)
-        o = out[i]
-        o.x = ax
-        o.y = ay
-        o.vx = (bx - ax) / eps
-        o.vy = (by - ay) / eps
-        o.half = motions[i].half
-        o.disc = motions[i].disc
+        _set_state(motions, legs, i, t, t + eps, eps, out[i])
 
 
 @njit
@@ -286,15 +292,7 @@ def warped_states(motions, legs, warp, t, out):
     warped motion (0 during a stop)."""
     eps = 1e-3
     for i in range(motions.shape[0]):
-        ax, ay = obstacle_position(motions, legs, i, obstacle_clock(warp, i, t))
-        bx, by = obstacle_position(motions, legs, i, obstacle_clock(warp, i, t + eps))
-        o = out[i]
-        o.x = ax
-        o.y = ay
-        o.vx = (bx - ax) / eps
-        o.vy = (by - ay) / eps
-        o.half = motions[i].half
-        o.disc = motions[i].disc
+        _set_state(motions, legs, i, obstacle_clock(warp, i, t), obstacle_clock(warp, i, t + eps), eps, out[i])
 
 
 @njit
