@@ -122,25 +122,24 @@ def _click_exceptions():
     return pick("NoArgsIsHelpError"), pick("UsageError"), pick("Abort"), pick("ClickException"), pick("Exit")
 
 
-def _interrupted(exc: BaseException) -> bool:
+def _caused_by(exc: BaseException, kind: type[BaseException]) -> bool:
+    """``exc`` is a ``kind``, or was raised while handling one (its causes and contexts)."""
     seen = set()
     while exc is not None and id(exc) not in seen:
-        if isinstance(exc, KeyboardInterrupt):
+        if isinstance(exc, kind):
             return True
         seen.add(id(exc))
         exc = exc.__cause__ or exc.__context__
     return False
+
+
+def _interrupted(exc: BaseException) -> bool:
+    return _caused_by(exc, KeyboardInterrupt)
 
 
 def _broken_pipe(exc: BaseException) -> bool:
     """A BrokenPipeError, or an error raised while handling one (rich re-raises as it cleans up)."""
-    seen = set()
-    while exc is not None and id(exc) not in seen:
-        if isinstance(exc, BrokenPipeError):
-            return True
-        seen.add(id(exc))
-        exc = exc.__cause__ or exc.__context__
-    return False
+    return _caused_by(exc, BrokenPipeError)
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
