@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputFileError
+from ..runlog import get_dotted as _get
 
 
 @dataclass(frozen=True)
@@ -192,15 +193,6 @@ def _floats(value, key: str, source: str) -> np.ndarray:
         return np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
         raise InputFileError(f"{key} is not a list of numbers", source=source) from None
-
-
-def _get(config: dict, dotted: str):
-    node: Any = config
-    for part in dotted.split("."):
-        if not isinstance(node, dict) or part not in node:
-            return None
-        node = node[part]
-    return node
 
 
 def _settings(config: dict[str, Any]) -> dict[str, Any]:
