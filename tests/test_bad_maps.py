@@ -148,4 +148,5 @@ def corpus_runs(request, tmp_path_factory):
 
 @pytest.mark.parametrize("case_id, files, argv, code, pattern", as_params(CASES))
 def test_bad_input(corpus_runs, case_id, files, argv, code, pattern):
+    assert case_id in corpus_runs, f"{case_id}: selected but not run"
     check_bad_input(corpus_runs[case_id], code, pattern)
