@@ -124,3 +124,30 @@ def test_cli_refuses_bad_parameters_in_one_line(cli, tmp_path, bad, names):
                        *[a for s in bad for a in ("--set", s)])
     assert code == 2 and len(err.strip().splitlines()) == 1 and names in err, err
     assert not (out / "index.json").exists()
+
+
+def test_a_suite_that_fails_part_way_leaves_nothing_behind(cli, tmp_path, monkeypatch):
+    """A generator error at the third scene (or Ctrl-C): the two scenes already written go, and the
+    folder this command made; a file that was there before stays."""
+    import eadfa_cli.world as world
+    from eadfa_cli.errors import ConfigError
+
+    real = world.scene_world
+
+    def fails_at_2(scn, raw, i, base=None):
+        if i == 2:
+            raise ConfigError("scene 2: cannot be drawn")
+        return real(scn, raw, i, base)
+
+    monkeypatch.setattr(world, "scene_world", fails_at_2)
+    args = ["scenes", "generate", "--kind", "blocks", "--count", "4", "--seed", "7", "-q",
+            *[a for s in SMALL for a in ("--set", s)]]
+    code, _, err = cli(*args, "--out", str(tmp_path / "new"))
+    assert code == 2 and "scene 2: cannot be drawn" in err, err
+    assert not (tmp_path / "new").exists()
+    kept = tmp_path / "old"
+    kept.mkdir()
+    (kept / "notes.txt").write_text("mine")
+    code, _, err = cli(*args, "--out", str(kept))
+    assert code == 2, err
+    assert sorted(p.name for p in kept.iterdir()) == ["notes.txt"]

@@ -81,22 +81,40 @@ def generate(
 
     info(f"{count} {kind} scenes from seed {seed}: scenario {scn.name}, robot {scn.robot.model}")
     prepare_kernels(units_for(scn))
+    created = not folder.exists()
     folder.mkdir(parents=True, exist_ok=True)
+    new_files: list[Path] = []  # written by this command where nothing was: removed if it fails
+
+    def claim(*paths: Path) -> None:
+        new_files.extend(p for p in paths if not p.exists() and not p.is_symlink())
+
     base = None
     index = []
-    for i in range(count):
-        world = scene_world(scn, raw, i, base)
-        base = world.grid if kind == "pairs" else None  # the same map for every pair
-        name = f"{kind}-{i:04d}"
-        doc = world.scenario.model_dump(mode="json", exclude={"scene"})
-        doc.update(name=name, description=f"scene {seed + i} of the {kind} generator ({scn.name})")
-        if kind != "pairs":
-            write_ros_map(world.grid, folder / f"{name}.yaml")
-            doc["map"] = {**doc["map"], "file": f"{name}.yaml", "format": "ros", "resolution": None}
-        atomic_write_text(folder / f"{name}.json", finite_json(doc, indent=1), "scene")
-        index.append({"file": f"{name}.json", "scene_seed": seed + i, **world.raw["_scene"]})
-    atomic_write_text(folder / "index.json", finite_json({"kind": kind, "seed": seed, "count": count,
-                                                         "scenes": index}, indent=1), "index")
+    try:
+        for i in range(count):
+            world = scene_world(scn, raw, i, base)
+            base = world.grid if kind == "pairs" else None  # the same map for every pair
+            name = f"{kind}-{i:04d}"
+            doc = world.scenario.model_dump(mode="json", exclude={"scene"})
+            doc.update(name=name, description=f"scene {seed + i} of the {kind} generator ({scn.name})")
+            if kind != "pairs":
+                claim(folder / f"{name}.yaml", folder / f"{name}.pgm")
+                write_ros_map(world.grid, folder / f"{name}.yaml")
+                doc["map"] = {**doc["map"], "file": f"{name}.yaml", "format": "ros", "resolution": None}
+            claim(folder / f"{name}.json")
+            atomic_write_text(folder / f"{name}.json", finite_json(doc, indent=1), "scene")
+            index.append({"file": f"{name}.json", "scene_seed": seed + i, **world.raw["_scene"]})
+        atomic_write_text(folder / "index.json", finite_json({"kind": kind, "seed": seed, "count": count,
+                                                             "scenes": index}, indent=1), "index")
+    except BaseException:  # an error, Ctrl-C: no suite without its index, nothing of it left behind
+        for p in new_files:
+            p.unlink(missing_ok=True)
+        if created:
+            try:
+                folder.rmdir()
+            except OSError:
+                pass
+        raise
     maps = "" if kind == "pairs" else ", each with its ROS map NAME.yaml + NAME.pgm"
     last = "" if count == 1 else f" … {kind}-{count - 1:04d}.json"
     wrote(f"{folder / f'{kind}-0000.json'}{last}", f"{count} scenes{maps}")
