@@ -264,6 +264,8 @@ def write_files(folder: Path, files: dict) -> None:
 OK_TXT = ".....\n.....\n.....\n"  # 5 x 3 cells, all free
 WALL_TXT = ".#...\n.#...\n.#...\n"  # column 1 blocked top to bottom: left and right never meet
 S, G = "0.5,0.5", "4.5,2.5"  # lower-left and upper-right cell centres
+# a scenario on OK_TXT (as m.txt): a 0.3 m robot crossing the map's middle row
+TINY = 'name = "tiny"\nstart = [0.5, 1.5]\ngoal = [4.5, 1.5]\n[map]\nfile = "m.txt"\n[robot]\nradius = 0.3\n'
 
 
 _SOCKETS: list = []  # bound sockets stay open until the session ends

@@ -17,6 +17,7 @@ from bad_input_corpus import (
     DIR,
     FIFO,
     OK_TXT,
+    TINY,
     Sparse,
     check_bad_input,
     check_table,
@@ -25,7 +26,6 @@ from bad_input_corpus import (
     write_files,
 )
 
-TINY = 'name = "tiny"\nstart = [0.5, 1.5]\ngoal = [4.5, 1.5]\n[map]\nfile = "m.txt"\n[robot]\nradius = 0.3\n'
 SWEEP = 'name = "s"\nscenarios = ["tiny.toml"]\nruns = 2\n'
 
 

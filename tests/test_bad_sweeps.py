@@ -16,6 +16,7 @@ import shutil
 import pytest
 from bad_input_corpus import (
     OK_TXT,
+    TINY,
     check_bad_input,
     check_table,
     run_cases_inprocess,
@@ -23,7 +24,6 @@ from bad_input_corpus import (
     write_files,
 )
 
-TINY = 'name = "tiny"\nstart = [0.5, 1.5]\ngoal = [4.5, 1.5]\n[map]\nfile = "m.txt"\n[robot]\nradius = 0.3\n'
 HEAD = 'name = "s"\nscenarios = ["tiny.toml"]\n'
 FILES = {"m.txt": OK_TXT, "tiny.toml": TINY}
 

@@ -11,12 +11,11 @@ from __future__ import annotations
 
 import typing
 
-from bad_input_corpus import OK_TXT, run_inprocess, write_files
+from bad_input_corpus import OK_TXT, TINY, run_inprocess, write_files
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from pydantic import BaseModel
 
-TINY = 'name = "tiny"\nstart = [0.5, 1.5]\ngoal = [4.5, 1.5]\n[map]\nfile = "m.txt"\n[robot]\nradius = 0.3\n'
 LIMIT_S = 60.0
 
 

@@ -20,11 +20,10 @@ import time
 from pathlib import Path
 
 import pytest
-from bad_input_corpus import OK_TXT, write_files
+from bad_input_corpus import OK_TXT, TINY, write_files
 from conftest import eadfa_cmd
 
 pytestmark = pytest.mark.skipif(os.name != "posix", reason="POSIX signals")
-TINY = 'name = "tiny"\nstart = [0.5, 1.5]\ngoal = [4.5, 1.5]\n[map]\nfile = "m.txt"\n[robot]\nradius = 0.3\n'
 SWEEP = 'name = "s"\nscenarios = ["tiny.toml"]\nruns = 3\n[grid]\n"local_planner.k_sat" = [1.0, 2.0]\n'
 
 

@@ -9,9 +9,8 @@ import json
 import math
 
 import pytest
-from bad_input_corpus import OK_TXT, check_bad_input, run_cases_inprocess, run_inprocess, write_files
+from bad_input_corpus import OK_TXT, TINY, check_bad_input, run_cases_inprocess, run_inprocess, write_files
 
-TINY = 'name = "tiny"\nstart = [0.5, 1.5]\ngoal = [4.5, 1.5]\n[map]\nfile = "m.txt"\n[robot]\nradius = 0.3\n'
 WALL = ".#...\n.#...\n.#...\n"
 
 
