@@ -22,7 +22,7 @@ def _quiet_when_orphaned(exc_type, exc, tb):
 _sys.excepthook = _quiet_when_orphaned
 
 warm_kernels()
-try:  # a 0.3 s run on a 3x3 map loads every kernel of the loop (rollouts, fused step, obstacles)
+try:  # a 0.3 s run on a 3x3 map loads every kernel of the loop (rollouts, scoring, obstacles)
     import numpy as _np
 
     from .loading import load_scenario
