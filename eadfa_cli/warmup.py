@@ -291,6 +291,15 @@ def _compile_in_worker(batch: tuple[str, ...]) -> list[tuple[str, float, str | N
     return out
 
 
+def _worker_signals() -> None:
+    """A forked worker's signals: the default SIGTERM (the pool ends its idle workers with it,
+    and the parent's handler would print a traceback for each), and Ctrl-C left to the parent."""
+    import signal
+
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _compile_in_workers(units: list[str], jobs: int) -> dict[str, float]:
     """Compile ``units`` in forked workers, a group per task; returns each unit's seconds (one
     that failed in its worker is left out: the caller compiles it again, and sees the error if
@@ -305,7 +314,7 @@ def _compile_in_workers(units: list[str], jobs: int) -> dict[str, float]:
     cpu_target.target_context.refresh()
     done: dict[str, float] = {}
     batches = _batches(units)
-    with mp.get_context("fork").Pool(min(jobs, len(batches))) as pool:
+    with mp.get_context("fork").Pool(min(jobs, len(batches)), _worker_signals) as pool:
         for results in pool.imap_unordered(_compile_in_worker, batches):
             done.update((name, seconds) for name, seconds, error in results if error is None)
     return done

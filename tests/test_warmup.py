@@ -19,8 +19,9 @@ from eadfa_cli import warmup
 SMALL = ("path-shape", "clearance-field")
 
 PROBE = """
-import json, sys
-from eadfa_cli import warmup
+import json, signal, sys
+from eadfa_cli import cli, warmup
+signal.signal(signal.SIGTERM, cli._on_sigterm)  # as eadfa's main installs it
 from eadfa_cli.commands._common import prepare_kernels, set_verbosity
 units = {units!r}
 before = warmup.cold(units)
@@ -49,6 +50,23 @@ def test_cold_says_what_would_compile_and_the_note_appears_only_then(tmp_path):
     doc, err = _probe(cache, jobs=2)  # another process: numba's cache holds them now
     assert doc == {"before": [], "after": []}
     assert err and not any("compiling" in line for line in err) and all(" loaded in " in line for line in err)
+
+
+def test_compile_workers_take_the_default_sigterm_and_leave_ctrl_c_to_the_parent():
+    """The pool ends its idle workers with SIGTERM: a worker that kept eadfa's handler printed a
+    traceback each on a cold first run."""
+    import multiprocessing as mp
+    import signal
+
+    from eadfa_cli import cli
+
+    old = signal.signal(signal.SIGTERM, cli._on_sigterm)
+    try:
+        with mp.get_context("fork").Pool(1, warmup._worker_signals) as pool:
+            handlers = pool.map(signal.getsignal, [signal.SIGTERM, signal.SIGINT])
+    finally:
+        signal.signal(signal.SIGTERM, old)
+    assert handlers == [signal.SIG_DFL, signal.SIG_IGN]
 
 
 LOAD_PROBE = """
