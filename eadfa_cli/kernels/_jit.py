@@ -40,10 +40,3 @@ def helper(fn):
     argument and call, and were a third of the stage kernels' time on the paper's maps, whose
     visibility tests take 0.1 us each. Same machine arithmetic otherwise."""
     return _jit(fn, _nrt=False)
-
-
-def inline(fn):
-    """``helper`` inlined by numba itself into each caller (``inline="always"``): for a small
-    helper probed in a loop, where a call costs as much as its work. Each inlined site adds
-    compile time, so callers should have one site."""
-    return _jit(fn, inline="always", _nrt=False)

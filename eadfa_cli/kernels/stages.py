@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from ._jit import helper, inline, njit
+from ._jit import helper, njit
 from .geometry import border_dist, segment_box_dist
 
 
@@ -250,11 +250,6 @@ def _near_box(ax, ay, bx, by, c0, r0, c1, r1, res, ox, oy, radius):
             or _point_segment_dist_sq(x1, y1, ax, ay, vx, vy, inv_len_sq) < radius_sq)
 
 
-# the same test, inlined by numba into its one call site in ``_run_end`` (under
-# NUMBA_DISABLE_JIT=1 the helper is the plain function, which has no py_func)
-_near_box_inline = inline(getattr(_near_box, "py_func", _near_box))
-
-
 @helper
 def _near_cell(ax, ay, bx, by, witness_col, witness_row, res, ox, oy, radius):
     """``_near_box`` of the one cell (witness_col, witness_row)."""
@@ -423,8 +418,7 @@ def _run_end(px, py, nx, ny, ux, uy, step, k, last_k, witness_col, witness_row, 
     """The last index, from k up to last_k, of the run of candidates within ``radius`` of the square
     of cell (witness_col, witness_row) (k itself is). Those indices form one interval (the square
     grown by radius is convex), searched from the last_k end, where runs usually end just before the
-    clear candidate: doubling steps (last_k, last_k-1, last_k-3, ...), then bisection. One probe
-    site, so that ``_near_box_inline`` is inlined once."""
+    clear candidate: doubling steps (last_k, last_k-1, last_k-3, ...), then bisection."""
     if k >= last_k:
         return last_k
     lo = k  # known within radius
@@ -433,8 +427,8 @@ def _run_end(px, py, nx, ny, ux, uy, step, k, last_k, witness_col, witness_row, 
     j = last_k
     gallop = True
     while True:
-        if _near_box_inline(px, py, nx + j * step * ux, ny + j * step * uy, witness_col, witness_row,
-                            witness_col, witness_row, res, ox, oy, radius):
+        if _near_box(px, py, nx + j * step * ux, ny + j * step * uy, witness_col, witness_row,
+                     witness_col, witness_row, res, ox, oy, radius):
             lo = j
             gallop = False
         else:
