@@ -46,28 +46,21 @@ def _sift_up(heap, pos, slot, k1, k2, cell, idx_mask):
 
 
 @njit
-def _search(state, g, pos, heap, width, goal_row, goal_col, goal_cell, cost):
+def _search(state, g, pos, heap, bits_f, bits_u, lowest_bit, width, goal_row, goal_col, goal_cell, cost):
     """The main loop of ``_astar_packed`` on its padded workspace (start already in heap[0:2]);
     ``width`` is the padded row length, ``goal_row``, ``goal_col`` the goal's padded row and column,
     ``goal_cell`` its padded index, ``cost`` the cells' traversal costs (unpadded, row-major; empty:
-    none). Returns (found, expansions)."""
+    none); ``bits_f``, ``bits_u``, ``lowest_bit`` as in ``_astar_packed``. Returns (found,
+    expansions)."""
     has_cost = cost.shape[0] > 0
     cols = width - 2
     sqrt2 = math.sqrt(2.0)
     idx_mask = np.uint64((1 << 25) - 1)
     h_mask = ~idx_mask
-    bits_f = np.empty(1, np.float64)
-    bits_u = bits_f.view(np.uint64)  # a float64's bit pattern: write bits_f[0], read bits_u[0]
     # moves E, N, W, S, NE, NW, SW, SE (row 0 at the bottom) as padded offsets
     move_offsets = (1, width, -1, -width, width + 1, width - 1, -width - 1, -width + 1)
     move_dr = (0, 1, 0, -1, 1, 1, -1, -1)
     move_dc = (1, 0, -1, 0, 1, -1, -1, 1)
-    lowest_bit = np.zeros(256, np.int64)  # index of the lowest set bit of a byte
-    for byte in range(1, 256):
-        bit = 0
-        while (byte >> bit) & 1 == 0:
-            bit += 1
-        lowest_bit[byte] = bit
     size = 1
     expansions = 0
     holding = False
@@ -214,10 +207,14 @@ def _search(state, g, pos, heap, width, goal_row, goal_col, goal_cell, cost):
 
 
 @njit
-def _astar_packed(occ, start, goal, state, g, pos, heap, cost):
+def _astar_packed(occ, start, goal, state, g, pos, heap, bits_f, bits_u, lowest_bit, cost):
     """The search of ``astar_grid`` for rows, cols <= 4096 on a workspace of n >= (rows+2)*(cols+2)
     cells: ``state`` uint8[n], ``g`` float64[n], ``pos`` int32[n], ``heap`` uint64[2n]; their
-    contents on entry do not matter. Returns (path, cost, expansions).
+    contents on entry do not matter. ``bits_f`` float64[1] and ``bits_u`` uint64[1] are views of
+    the same 8 bytes (a float's bit pattern: write bits_f[0], read bits_u[0]); ``lowest_bit``
+    int64[256] the index of each byte's lowest set bit (``_lowest_bit``). The workspace holds all
+    three: made here, the view alone cost 0.2 s of every cold start. Returns (path, cost,
+    expansions).
 
     The grid is copied into ``state`` with a blocked border, so neighbours need no bounds checks.
     ``state`` bits: 1 occupied, 2 closed, 4 discovered (g valid), bits 3-5 the direction of the
@@ -237,8 +234,6 @@ def _astar_packed(occ, start, goal, state, g, pos, heap, cost):
             state[row_start + 1 + col] = 1 if occ[row, col] != 0 else 0
     sqrt2 = math.sqrt(2.0)
     idx_mask = np.uint64((1 << 25) - 1)
-    bits_f = np.empty(1, np.float64)
-    bits_u = bits_f.view(np.uint64)
     goal_row = goal // cols
     goal_col = goal % cols
     start_row = start // cols
@@ -254,7 +249,8 @@ def _astar_packed(occ, start, goal, state, g, pos, heap, cost):
     heap[0] = bits_u[0]
     heap[1] = (bits_u[0] & ~idx_mask) | np.uint64(start_cell)
     pos[start_cell] = 0
-    found, expansions = _search(state, g, pos, heap, width, goal_row + 1, goal_col + 1, goal_cell, cost)
+    found, expansions = _search(state, g, pos, heap, bits_f, bits_u, lowest_bit, width, goal_row + 1, goal_col + 1,
+                                goal_cell, cost)
     if not found:
         return np.empty(0, np.int64), np.inf, expansions
     move_offsets = (1, width, -1, -width, width + 1, width - 1, -width - 1, -width + 1)
@@ -422,6 +418,14 @@ def _astar_general(occ, start, goal, cost):
     return path, g[goal], expansions
 
 
+def _lowest_bit() -> np.ndarray:
+    """int64[256]: the index of the lowest set bit of each byte (0 for byte 0, never read)."""
+    table = np.zeros(256, np.int64)
+    for byte in range(1, 256):
+        table[byte] = (byte & -byte).bit_length() - 1
+    return table
+
+
 class _Workspace:
     """Work arrays of ``_astar_packed`` for up to ``size`` padded cells (np.empty: pages are only
     committed where a search writes)."""
@@ -432,6 +436,9 @@ class _Workspace:
         self.g = np.empty(size, np.float64)
         self.pos = np.empty(size, np.int32)
         self.heap = np.empty(2 * size, np.uint64)
+        self.bits_f = np.empty(1, np.float64)
+        self.bits_u = self.bits_f.view(np.uint64)
+        self.lowest_bit = _lowest_bit()
 
 
 _local = threading.local()  # one workspace per thread (the kernels release the GIL)
@@ -476,7 +483,8 @@ def astar_grid(occ, start, goal, packed=None, cost=None):
     if packed:
         workspace = _workspace((rows + 2) * (cols + 2))
         path, total, expansions = _astar_packed(occ, start, goal, workspace.state, workspace.g, workspace.pos,
-                                                workspace.heap, cost)
+                                                workspace.heap, workspace.bits_f, workspace.bits_u,
+                                                workspace.lowest_bit, cost)
     else:
         path, total, expansions = _astar_general(occ, start, goal, cost)
     return path, float(total), int(expansions)
