@@ -24,13 +24,16 @@ def square_distance_sq(blocked):
     far = 4 * (rows + cols) + 8
     # offset (in rows) to the column's nearest blocked cell, then a(offset) = max(2|offset| - 1, 0)
     column_dist = np.empty((rows, cols), np.int64)
-    last_blocked = np.full(cols, -1, np.int64)
+    last_blocked = np.empty(cols, np.int64)  # filled by loops: np.full and a slice cost compile time
+    for c in range(cols):
+        last_blocked[c] = -1
     for r in range(rows):  # row by row, all columns at once: contiguous reads
         for c in range(cols):
             if blocked[r, c] != 0:
                 last_blocked[c] = r
             column_dist[r, c] = r - last_blocked[c] if last_blocked[c] >= 0 else far
-    last_blocked[:] = -1
+    for c in range(cols):
+        last_blocked[c] = -1
     for r in range(rows - 1, -1, -1):
         for c in range(cols):
             if blocked[r, c] != 0:
