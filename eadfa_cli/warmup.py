@@ -150,7 +150,7 @@ UNITS: dict[str, Unit] = {u.name: u for u in (
     Unit("path-shape", ("stages.path_shape",), "path-shape", 0.3, _path_shape),
     Unit("redundant-deletion", ("stages.redundant_deletion",), "stages", 4.0, _redundant_deletion),
     Unit("relax", ("stages.relax",), "stages", 2.5, _relax),
-    Unit("clearance", ("geometry.point_clearance", "geometry.path_min_clearance"), "stages", 1.0, _clearance),
+    Unit("clearance", ("geometry.point_clearance", "geometry.path_min_clearance"), "geometry", 1.6, _clearance),
     Unit("line-of-sight", ("geometry.segment_clear", "geometry.first_clear_candidate"), "geometry", 0.6,
          _line_of_sight),
     Unit("control-step", ("rollout.dwa_rollouts", "rollout.combine_footprints", "scoring.assess", "scoring.choose",

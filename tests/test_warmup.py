@@ -105,12 +105,12 @@ def test_estimate_is_the_longest_worker_when_the_costliest_group_goes_first(monk
     for name, c in costs.items():
         monkeypatch.setitem(warmup.UNITS, name, replace(warmup.UNITS[name], cost_s=c))
     units = list(costs)
-    # groups: stages (redundant-deletion + relax + clearance: 8.5, one worker: they share
-    # helpers), astar 3, field 1. One worker: 0.5 + 12.5 = 13; two: stages | astar, field (4)
-    # -> 0.5 + 8.5 = 9; four: the stages alone, 9
-    assert warmup._batches(units) == [("redundant-deletion", "relax", "clearance"), ("astar",),
+    # groups: stages (redundant-deletion + relax: 6.5, one worker: they share helpers), astar 3,
+    # geometry 2, field 1. One worker: 0.5 + 12.5 = 13; two: stages | astar, geometry, field (6)
+    # -> 0.5 + 6.5 = 7; four: the stages alone, 0.5 + 6.5 = 7
+    assert warmup._batches(units) == [("redundant-deletion", "relax"), ("astar",), ("clearance",),
                                       ("clearance-field",)]
-    assert [warmup.estimate_s(units, j) for j in (1, 2, 4)] == [13, 9, 9]
+    assert [warmup.estimate_s(units, j) for j in (1, 2, 4)] == [13, 7, 7]
     assert warmup.estimate_s(["astar", "clearance"], 2) == 4  # 0.5 + max(3, 2)
     assert warmup.estimate_s([], 2) == 0
 
