@@ -145,11 +145,11 @@ def _control_step() -> None:
 
 
 UNITS: dict[str, Unit] = {u.name: u for u in (
-    Unit("astar", ("astar._astar_packed",), "astar", 3.0, _astar),
+    Unit("astar", ("astar._astar_packed",), "astar", 2.0, _astar),
     Unit("clearance-field", ("field.square_distance_sq",), "field", 0.9, _field),
     Unit("path-shape", ("stages.path_shape",), "path-shape", 0.3, _path_shape),
-    Unit("redundant-deletion", ("stages.redundant_deletion",), "stages", 4.0, _redundant_deletion),
-    Unit("relax", ("stages.relax",), "stages", 2.5, _relax),
+    Unit("redundant-deletion", ("stages.redundant_deletion",), "stages", 3.0, _redundant_deletion),
+    Unit("relax", ("stages.relax",), "stages", 1.8, _relax),
     Unit("clearance", ("geometry.point_clearance", "geometry.path_min_clearance"), "geometry", 1.6, _clearance),
     Unit("line-of-sight", ("geometry.segment_clear", "geometry.first_clear_candidate"), "geometry", 0.6,
          _line_of_sight),
