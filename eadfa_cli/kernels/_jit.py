@@ -33,10 +33,26 @@ def njit(fn):
     return _jit(fn)
 
 
+def inner(fn):
+    """``njit`` for a function only kernels call: no Python entry point and no C callback
+    (``no_cpython_wrapper``, ``no_cfunc_wrapper``), whose argument unboxing and boxing numba
+    otherwise generates and compiles for every function."""
+    return _jit(fn, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+
+
 def helper(fn):
     """A kernel's helper that allocates nothing, compiled without numba's runtime (``_nrt=False``,
     an option numba's own tests use): the arrays it is passed are then not reference counted at
     every call. Those counts are calls to atomic increments and decrements, one pair per array
     argument and call, and were a third of the stage kernels' time on the paper's maps, whose
-    visibility tests take 0.1 us each. Same machine arithmetic otherwise."""
+    visibility tests take 0.1 us each. Same machine arithmetic otherwise.
+
+    Only kernels call it: it gets no Python entry point (``no_cpython_wrapper``, no C callback),
+    whose argument unboxing was a tenth of the stages' compile time. ``tested_helper`` keeps the
+    entry point for a helper a test calls from Python."""
+    return _jit(fn, _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+
+
+def tested_helper(fn):
+    """``helper`` with its Python entry point (a test calls it directly)."""
     return _jit(fn, _nrt=False)

@@ -20,12 +20,12 @@ import threading
 
 import numpy as np
 
-from ._jit import njit
+from ._jit import inner, njit
 
 MAX_PACKED_SIDE = 4096
 
 
-@njit
+@inner
 def _sift_up(heap, pos, slot, k1, k2, cell, idx_mask):
     """Put key (k1, k2) of padded cell ``cell`` at ``slot`` of the 4-ary heap and sift it up: a
     parent with a larger key moves down. ``pos`` follows every entry moved."""
@@ -45,7 +45,7 @@ def _sift_up(heap, pos, slot, k1, k2, cell, idx_mask):
     pos[cell] = slot
 
 
-@njit
+@inner
 def _search(state, g, pos, heap, bits_f, bits_u, lowest_bit, width, goal_row, goal_col, goal_cell, cost):
     """The main loop of ``_astar_packed`` on its padded workspace (start already in heap[0:2]);
     ``width`` is the padded row length, ``goal_row``, ``goal_col`` the goal's padded row and column,
@@ -268,7 +268,7 @@ def _astar_packed(occ, start, goal, state, g, pos, heap, bits_f, bits_u, lowest_
     return path, g[goal_cell], expansions
 
 
-@njit
+@inner
 def _less(f_a, h_a, node_a, f_b, h_b, node_b):
     """Entry a before entry b: (f, h, node) compared in that order."""
     if f_a != f_b:

@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from ._jit import njit
+from ._jit import inner, njit
 from .geometry import point_box_dist
 
 
@@ -36,7 +36,7 @@ def field_clearance(field, res, ox, oy, px, py, cap):
     return min(cap, best)
 
 
-@njit
+@inner
 def nearby_blocked_squares(occ, res, ox, oy, px, py, reach, max_count):
     """The blocked cells within ``reach`` of (px, py) as boxes (x0, y0, x1, y1): each run of
     blocked cells along a row is one box. The distance to a run is the distance to its nearest
@@ -157,7 +157,7 @@ def dynamic_clearance(px, py, t, dyn, cap):
     return math.sqrt(best2) if found else cap
 
 
-@njit
+@inner
 def _rounding_slack(j, x, step_abs):
     """A bound on the rounding error of a coordinate after the j updates ``x += step*c``
     (|c| <= 1, |step| <= step_abs): each update adds at most 2^-53 * (|x_k| + |step|), and
@@ -224,7 +224,7 @@ def _prune(sq, m, xlo, xhi, ylo, yhi, cap, out):
     return count
 
 
-@njit
+@inner
 def _min_box_d2_group(px, py, x0, y0, x1, y1, b2, k0, k1):
     """``b2[i] = min(b2[i], squared distance from (px[i], py[i]) to the box)`` for i in k0..k1-1.
 
@@ -237,7 +237,7 @@ def _min_box_d2_group(px, py, x0, y0, x1, y1, b2, k0, k1):
         b2[i] = d2 if d2 < b2[i] else b2[i]
 
 
-@njit
+@inner
 def nearest_boxes_group(sq, m, xlo, xhi, ylo, yhi, cap, keep, px, py, b2, k0, k1):
     """``_min_box_d2_group`` over the boxes among ``sq[:m]`` that ``_prune`` keeps for the pose
     box [xlo, xhi] x [ylo, yhi] (``keep``: scratch indices, at least m long)."""

@@ -9,10 +9,10 @@ metres; boxes are (x0, y0) - (x1, y1), x0 <= x1, y0 <= y1.
 
 import math
 
-from ._jit import njit
+from ._jit import inner, njit
 
 
-@njit
+@inner
 def point_box_dist(px, py, x0, y0, x1, y1):
     """Distance from point p to the closed box (0 inside)."""
     dx = max(x0 - px, 0.0, px - x1)

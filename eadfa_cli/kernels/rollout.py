@@ -38,7 +38,7 @@ import math
 
 import numpy as np
 
-from ._jit import njit
+from ._jit import inner, njit
 from .clearance import (
     _pose_box,
     _prune,
@@ -99,7 +99,7 @@ def turn_poses(w, dt, n, max_turn):
     return max(1, int(math.floor(max_turn / (abs(w) * dt) * (1.0 + 1e-12))))
 
 
-@njit
+@inner
 def _circle_points(px, py, cos_h, sin_h, nv, nw, off_x, off_y, cx, cy):
     """``cx, cy`` = the centres of a cover circle at offset (off_x, off_y) for every candidate
     (w-major: ``k = iw*nv + iv``), given the poses ``px, py`` and the cos/sin of each w's heading
@@ -113,7 +113,7 @@ def _circle_points(px, py, cos_h, sin_h, nv, nw, off_x, off_y, cx, cy):
             cy[k] = py[k] + dy
 
 
-@njit
+@inner
 def _group_minima(min_q, min_b2, min_b2d, k0, k1, r_floor, cap):
     """The search radii (static, dynamic) for the candidates k0..k1-1: the largest of their least
     clearances so far, at least ``r_floor`` (just above the contact distance, so a contact is

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from ._jit import njit
+from ._jit import inner, njit
 from .world import wrap_angle
 
 
@@ -48,7 +48,7 @@ def velocity_term(cands, out):
         out[i] = cands[i].v
 
 
-@njit
+@inner
 def progress_term(cands, x, y, gx, gy, reach, out):
     """How much closer to the goal (gx, gy) the rollout ends than the robot at (x, y) stands,
     offset by ``reach`` (the farthest a rollout can go, so the term is never negative; m)."""
@@ -85,7 +85,7 @@ def occupancy(occ, res, ox, oy, x, y, dyn):
     return count / 8.0
 
 
-@njit
+@inner
 def _cap_speed(cands, reason, cap, why):
     """Candidates faster than ``cap`` (but never below the window's slowest speed) that are
     still admissible get the reason code ``why``."""
@@ -158,7 +158,7 @@ def assess(occ, res, ox, oy, scoring, kinds, cands, x, y, theta, gx, gy, d_goal,
     return reason, raw, rho
 
 
-@njit
+@inner
 def _least_bad(cands):
     """When a moving obstacle leaves no admissible candidate (predictive obstacles only): the
     candidate to take instead, or -1 (brake). A robot already touching (every rollout in contact

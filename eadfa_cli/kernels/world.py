@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from ._jit import njit
+from ._jit import inner, njit
 from .geometry import border_dist, point_box_dist, point_clearance, point_segment_dist, segment_box_dist
 
 
@@ -67,7 +67,7 @@ def obstacle_position(motions, legs, i, t):
     return legs[last].x, legs[last].y
 
 
-@njit
+@inner
 def _set_state(motions, legs, i, t_now, t_next, eps, o):
     """``o`` = obstacle i where its motion is at ``t_now``, moving as it goes from there to where
     it is at ``t_next`` within ``eps`` s (the forward difference), its half side and shape."""
@@ -90,7 +90,7 @@ def obstacle_states(motions, legs, t, out):
         _set_state(motions, legs, i, t, t + eps, eps, out[i])
 
 
-@njit
+@inner
 def place_polygon(vertices, x, y, theta, out):
     """``out`` = the footprint's vertices (robot frame) at the pose (x, y, theta), in the world."""
     c = math.cos(theta)
@@ -100,7 +100,7 @@ def place_polygon(vertices, x, y, theta, out):
         out[k, 1] = y + vertices[k, 0] * s + vertices[k, 1] * c
 
 
-@njit
+@inner
 def _inside_polygon(poly, px, py):
     """Even-odd rule: is (px, py) inside the polygon ``poly`` (n, 2)?"""
     inside = False
@@ -130,7 +130,7 @@ def polygon_box_dist(poly, x0, y0, x1, y1):
     return d
 
 
-@njit
+@inner
 def polygon_point_dist(poly, px, py):
     """Distance from the point (px, py) to a simple polygon (n, 2); 0 inside it."""
     if _inside_polygon(poly, px, py):
@@ -144,7 +144,7 @@ def polygon_point_dist(poly, px, py):
     return d
 
 
-@njit
+@inner
 def body_dist(px, py, o):
     """Distance from the point (px, py) to the moving obstacle ``o`` (``OBSTACLE_STATE``): to its
     square, or to its disc (centre distance minus radius); 0 inside it."""
@@ -153,7 +153,7 @@ def body_dist(px, py, o):
     return point_box_dist(px, py, o.x - o.half, o.y - o.half, o.x + o.half, o.y + o.half)
 
 
-@njit
+@inner
 def _polygon_static_gap(occ, res, ox, oy, poly, x, y, inscribed, circumscribed, cap):
     """``min(cap, distance from the placed polygon to the nearest blocked square or the border)``.
 
