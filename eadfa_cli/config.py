@@ -200,6 +200,11 @@ class LocalPlannerConfig(_Model):
                                                         "heading (unset: off)")
     turn_speed: float = Field(0.1, ge=0, le=100.0, description="m/s; the speed limit while turning toward the local goal "
                                                      "(turn_in_place_deg)")
+    face_goal_deg: float | None = Field(None, gt=0, le=180, description="deg; within face_goal_radius of the Target, "
+                                        "stop and turn in place while the local goal lies more than this off the "
+                                        "heading (unset: off)")
+    face_goal_radius: float = Field(1.5, gt=0, le=FAR, description="m; the distance to the Target within which "
+                                    "face_goal_deg applies")
     clearance_cap: float = Field(5.0, gt=0, le=1000.0, description="m; obstacles farther than this do not change the safety "
                                                         "term")
 

@@ -137,7 +137,9 @@ class LocalPlanner:
                            turn_in_place=turn is not None, turn_limit=math.radians(turn) if turn is not None else 0.0,
                            turn_speed=cfg.turn_speed, rho_per_candidate=cfg.rho_mode == "per-candidate",
                            least_bad_fallback=cfg.dynamic_obstacles == "predictive",
-                           reach=robot.v_max * cfg.predict_time)
+                           reach=robot.v_max * cfg.predict_time,
+                           face_radius=cfg.face_goal_radius if cfg.face_goal_deg is not None else 0.0,
+                           face_limit=math.radians(cfg.face_goal_deg or 0.0))
         self.predictor = predictor_of(cfg)
         self.dyn_mode = int(self.predictor.mode)
         # a prediction AND the square where it stands now (``present``; predictive_footprints =

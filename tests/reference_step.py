@@ -55,6 +55,9 @@ def reason(cand, cfg, slowest, d_goal, goal_off_heading, goal_err):
     if cfg["turn_limit"] is not None and goal_off_heading > cfg["turn_limit"] \
             and cand["v"] > max(cfg["turn_speed"], slowest) + 1e-12:
         return "local goal behind: turning slowly"
+    if cfg.get("face_limit") is not None and d_goal < cfg["face_radius"] and goal_off_heading > cfg["face_limit"] \
+            and cand["v"] > slowest + 1e-12:
+        return "near the Target: turning onto it in place"
     return ""
 
 
@@ -91,7 +94,7 @@ def step(cands, cfg, terms, weights, beta_of, state, goal, target, occ, res, ox,
     """The scorer on ``cands`` (a list of dicts with the CANDIDATE fields).
 
     ``cfg``: safety_form, d_sat, a_v, a_w, w_max, dt, goal_speed_cap, turn_limit (rad or None),
-    turn_speed, rho_per_candidate, least_bad, reach; ``terms``: term names in order; ``weights``: name ->
+    turn_speed, rho_per_candidate, least_bad, reach, face_limit (rad or None), face_radius; ``terms``: term names in order; ``weights``: name ->
     weight (the safety weight is replaced by ``beta_of(rho)``). Returns a dict of reasons, raw,
     rho, beta, norm, score (lists per candidate) and chosen, v, w.
     """

@@ -69,12 +69,14 @@ SCORING = np.dtype([
     ("rho_per_candidate", B1),  # occupancy at each candidate's end, not once per step
     ("least_bad_fallback", B1),  # predictive obstacles: the least-bad rollout when none is admissible
     ("reach", F8),  # m, v_max * predict_time: how far a rollout can go (the progress term's offset)
+    ("face_radius", F8), ("face_limit", F8),  # m, rad; ea-dfa+'s turn onto the goal in place near the Target (0: off)
 ])
 SAFETY_FORMS = ("endpoint", "guarded", "trajectory")
 
 #: Why a candidate is not admissible (0: it is). Written by ``scoring.assess``.
 REASONS = ("", "contact along the rollout", "cannot brake before the obstacle",
-           "above the goal-approach speed cap", "local goal behind: turning slowly")
+           "above the goal-approach speed cap", "local goal behind: turning slowly",
+           "near the Target: turning onto it in place")
 
 #: What computes a term's column: the scorer's built-in kernels, or Python (a third-party
 #: evaluator plugin's ``raw``, handed to the scorer as a column).

@@ -111,7 +111,9 @@ def assess(occ, res, ox, oy, scoring, kinds, cands, x, y, theta, gx, gy, d_goal,
     within its braking gap, v^2 / (2 a_v) >= gap at the end (endpoint) or the minimum gap;
     3 above the goal-approach speed cap, min(sqrt(2 a_v d_goal), w_max d_goal / (2 |sin e|)) with e
     the bearing error to the local goal (|sin e| = 1 behind the robot); 4 above ``turn_speed`` while the
-    local goal lies more than ``turn_limit`` off the heading); ``raw (n_terms, nc)`` the built-in
+    local goal lies more than ``turn_limit`` off the heading; 5 faster than the window's slowest speed
+    while the Target is nearer than ``face_radius`` and the local goal lies more than ``face_limit``
+    off the heading: the robot stops and turns onto it in place); ``raw (n_terms, nc)`` the built-in
     terms' rows (rows of Python terms left 0); ``rho`` the occupancy, one value per candidate
     (at its end) or one for the step.
     """
@@ -138,6 +140,10 @@ def assess(occ, res, ox, oy, scoring, kinds, cands, x, y, theta, gx, gy, d_goal,
         off = abs(wrap_angle(math.atan2(gy - y, gx - x) - theta))
         if off > p.turn_limit:
             _cap_speed(cands, reason, p.turn_speed, 4)
+    if p.face_radius > 0.0 and d_goal < p.face_radius:
+        off = abs(wrap_angle(math.atan2(gy - y, gx - x) - theta))
+        if off > p.face_limit:
+            _cap_speed(cands, reason, 0.0, 5)
     raw = np.zeros((kinds.shape[0], nc))
     for e in range(kinds.shape[0]):
         if kinds[e] == 0:

@@ -35,8 +35,10 @@ def advance_goal(path: np.ndarray, k: int, x: float, y: float, switch: float,
 
 def grid_with_obstacles(grid: Grid, dyn: np.ndarray, x: float, y: float, radius: float) -> Grid:
     """A copy of ``grid`` with the cells under the moving squares ``dyn`` blocked (ea-dfa+'s
-    replan round them); the robot's own cell and those it touches stay as they were, so the
-    replan can start."""
+    replan round them). The cells the robot's disc (``radius``) touches stay as they were, so
+    the replan can start, except those a square covers: a robot pressed against a parked square
+    would otherwise unblock the square's own cells and replan straight through it. The cell
+    holding the robot's centre always stays as it was."""
     occ = grid.occ.copy()
     res, (ox, oy) = grid.res, grid.origin
     rows, cols = occ.shape
@@ -44,14 +46,26 @@ def grid_with_obstacles(grid: Grid, dyn: np.ndarray, x: float, y: float, radius:
     def span(lo, hi, origin, n):
         return max(0, int(math.floor((lo - origin) / res))), min(n, int(math.floor((hi - origin) / res)) + 1)
 
+    under = np.zeros_like(occ, dtype=bool)
     for o in dyn:
         c0, c1 = span(o["x"] - o["half"], o["x"] + o["half"], ox, cols)
         r0, r1 = span(o["y"] - o["half"], o["y"] + o["half"], oy, rows)
-        occ[r0:r1, c0:c1] = 1
+        under[r0:r1, c0:c1] = True
+    occ[under] = 1
     c0, c1 = span(x - radius, x + radius, ox, cols)
     r0, r1 = span(y - radius, y + radius, oy, rows)
-    occ[r0:r1, c0:c1] = grid.occ[r0:r1, c0:c1]
+    keep = ~under[r0:r1, c0:c1]
+    occ[r0:r1, c0:c1][keep] = grid.occ[r0:r1, c0:c1][keep]
+    c, r = int(math.floor((x - ox) / res)), int(math.floor((y - oy) / res))
+    if 0 <= r < rows and 0 <= c < cols:
+        occ[r, c] = grid.occ[r, c]
     return Grid(occ=occ, res=res, origin=grid.origin, source=grid.source, meta=grid.meta)
+
+
+def cell_centre(grid: Grid, x: float, y: float) -> tuple[float, float]:
+    """The centre of the cell holding (x, y)."""
+    res, (ox, oy) = grid.res, grid.origin
+    return (ox + (math.floor((x - ox) / res) + 0.5) * res, oy + (math.floor((y - oy) / res) + 0.5) * res)
 
 
 class LocalGoalTracker:

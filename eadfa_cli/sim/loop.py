@@ -11,7 +11,7 @@ from functools import partial
 import numpy as np
 
 from ..config import Scenario
-from ..errors import EadfaError
+from ..errors import EadfaError, StartInvalid
 from ..global_planner import plan
 from ..local_planner import LocalPlanner
 from ..maps import clearance_field
@@ -20,7 +20,7 @@ from ..types import Grid
 from ..warmup import ensure, units_for
 from .clocks import ProgressClocks
 from .contacts import ContactCounter
-from .goals import LocalGoalTracker, grid_with_obstacles
+from .goals import LocalGoalTracker, cell_centre, grid_with_obstacles
 from .perturb import obstacle_sensor, start_pose, true_obstacles
 from .recovery import RecoveryContext, RecoveryController, StillWatch, moving_within
 from .stepper import Stepper
@@ -69,9 +69,16 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
         """A global plan from the robot (ea-dfa+): round the moving squares where they stand now
         when ``replan_around_obstacles``, else (or when that finds no path) on the static map."""
         if lp_cfg.replan_around_obstacles and len(dyn):
+            around = grid_with_obstacles(grid, dyn, px, py, planner.footprint.circumscribed)
             try:
-                return plan(grid_with_obstacles(grid, dyn, px, py, planner.footprint.circumscribed), (px, py),
-                            target, scn.global_planner, robot, map_cfg=scn.map).final.points
+                return plan(around, (px, py), target, scn.global_planner, robot, map_cfg=scn.map).final.points
+            except StartInvalid:  # pressed against a square: from its cell's centre, when the robot fits there
+                try:
+                    pts = plan(around, cell_centre(grid, px, py), target, scn.global_planner, robot,
+                               map_cfg=scn.map).final.points
+                    return np.vstack([[px, py], pts])
+                except EadfaError:
+                    pass
             except EadfaError:
                 pass
         return plan(grid, (px, py), target, scn.global_planner, robot, field=field_, map_cfg=scn.map).final.points

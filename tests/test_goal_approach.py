@@ -1,0 +1,92 @@
+"""ea-dfa+'s two rules from the generated block worlds (docs/dynamic-scenes.md): near the Target
+the robot turns onto it in place (``local_planner.face_goal_deg``), and a replan round the moving
+squares keeps a square the robot is pressed against blocked (``sim.goals.grid_with_obstacles``)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from eadfa_cli.config import Scenario
+from eadfa_cli.kernels.layouts import CANDIDATE, OBSTACLE_STATE, REASONS, SCORING, one
+from eadfa_cli.kernels.scoring import assess
+from eadfa_cli.loading import load_scenario
+from eadfa_cli.sim.goals import cell_centre, grid_with_obstacles
+from eadfa_cli.types import Grid
+
+
+def room(n):
+    occ = np.zeros((n, n), np.uint8)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = 1
+    return Grid(occ=occ, res=1.0)
+
+
+def reasons(vs, goal, d_goal, face_deg=45.0, radius=1.5):
+    """The reasons ``assess`` gives candidates at speeds ``vs`` for a robot at (5, 5) facing +x."""
+    c = np.zeros(len(vs), CANDIDATE)
+    for i, v in enumerate(vs):
+        c[i]["v"], c[i]["end_x"], c[i]["end_y"] = v, 5.0 + 3 * v, 5.0
+        c[i]["end_gap"] = c[i]["min_gap"] = c[i]["static_gap"] = c[i]["dynamic_gap"] = 2.0
+        c[i]["first_contact"] = -1
+    sc = one(SCORING, safety_form=1, d_sat=0.6, a_v=0.2, a_w=math.radians(50), dt=0.1, w_max=math.radians(40),
+             goal_speed_cap=False, turn_in_place=False, turn_limit=0.0, turn_speed=0.1, rho_per_candidate=False,
+             least_bad_fallback=False, reach=2.4, face_radius=radius if face_deg else 0.0, face_limit=math.radians(face_deg or 0.0))
+    occ = np.zeros((10, 10), np.uint8)
+    reason, _, _ = assess(occ, 1.0, 0.0, 0.0, sc, np.zeros(1, np.int64), c, 5.0, 5.0, 0.0, goal[0], goal[1],
+                          d_goal, 5.0, 5.0, np.zeros(0, OBSTACLE_STATE))
+    return [REASONS[r] for r in reason]
+
+
+def test_face_goal_stops_the_robot_near_the_target_until_it_faces_the_local_goal():
+    turning = "near the Target: turning onto it in place"
+    # the local goal 1 m to the left (90 deg off, more than 45) and the Target 1 m away (within 1.5 m):
+    # only the window's slowest speed stays admissible, so the robot brakes and turns
+    assert reasons([0.0, 0.1, 0.2], (5.0, 6.0), 1.0) == ["", turning, turning]
+    assert reasons([0.28, 0.3, 0.32], (5.0, 6.0), 1.0) == ["", turning, turning]  # moving: it slows
+    # 40 deg off (atan2(0.839, 1)): within the limit, nothing changes; 50 deg off: it turns
+    assert reasons([0.0, 0.2], (6.0, 5.0 + math.tan(math.radians(40))), 1.3) == ["", ""]
+    assert reasons([0.0, 0.2], (6.0, 5.0 + math.tan(math.radians(50))), 1.3) == ["", turning]
+    # the Target 1.6 m away (beyond face_goal_radius) or the rule off: nothing changes
+    assert reasons([0.0, 0.2], (5.0, 6.0), 1.6) == ["", ""]
+    assert reasons([0.0, 0.2], (5.0, 6.0), 1.0, face_deg=None) == ["", ""]
+
+
+def _run(face_deg):
+    from eadfa_cli.sim import simulate
+
+    data = load_scenario(None, ["planner=ea-dfa+"])[0].model_dump()
+    data["local_planner"]["face_goal_deg"] = face_deg
+    # the Target 0.5 m from the east wall (0.1 m to spare for the 0.8 m robot), reached diagonally
+    data.update(start=[1.5, 1.5], goal=[6.5, 5.5], obstacles=[])
+    data["sim"]["max_time"] = 60.0
+    return simulate(Scenario.model_validate(data), room(8))
+
+
+def test_a_goal_beside_a_wall_is_reached_by_turning_onto_it():
+    # ea-dfa+ without the rule veers away from the wall beside the Target, misses it and circles
+    # in the corner until the time runs out; with it, it stops within 1.5 m, faces the Target and reaches
+    without = _run(None)
+    assert without.metrics.outcome == "timeout"
+    run = _run(45.0)
+    assert run.metrics.outcome == "reached"
+    assert run.metrics.collisions.static == 0
+    s = run.steps
+    near = np.hypot(s["x"] - 6.5, s["y"] - 5.5) < 1.5
+    assert (s["v"][near] < 0.1).any()  # it slowed to turn near the Target
+    assert (s["chosen"] >= 0).all()
+
+
+def test_a_replan_keeps_the_square_the_robot_is_pressed_against_blocked():
+    grid = room(8)
+    sq = np.zeros(1, OBSTACLE_STATE)
+    sq[0]["x"], sq[0]["y"], sq[0]["half"] = 3.6, 3.5, 0.4  # covers x 3.2-4.0, y 3.1-3.9: cells (3, 3) and (4, 3)
+    x, y = 3.5, 4.42  # the robot (radius 0.4) 0.12 m above it; its disc touches the cells of rows 3 and 4
+    occ = grid_with_obstacles(grid, sq, x, y, 0.4).occ
+    assert occ[3, 3] == 1 and occ[3, 4] == 1  # the square's cells stay blocked though the robot touches them
+    assert occ[4, 3] == 0  # the robot's own cell stays free
+    assert occ[3, 2] == 0 and occ[4, 4] == 0  # what the robot touches that no square covers stays free
+    assert cell_centre(grid, x, y) == (3.5, 4.5)
+    # the robot's centre in a cell a square covers: that cell stays free, so a replan can start
+    occ = grid_with_obstacles(grid, sq, 3.6, 3.5, 0.4).occ
+    assert occ[3, 3] == 0 and occ[3, 4] == 1
