@@ -205,6 +205,11 @@ class LocalPlannerConfig(_Model):
                                         "heading (unset: off)")
     face_goal_radius: float = Field(1.5, gt=0, le=FAR, description="m; the distance to the Target within which "
                                     "face_goal_deg applies")
+    brake_for_oncoming: bool = Field(True, description="true: the braking check (v^2 / (2 a_v) below the "
+                                     "rollout's least gap) measures walls and moving obstacles alike | false "
+                                     "(ea-dfa+): while every moving obstacle within v_max * predict_time of the "
+                                     "robot is coming at it, the check measures the walls only, since stopping "
+                                     "short of such an obstacle does not keep it off (no rollout may touch one)")
     clearance_cap: float = Field(5.0, gt=0, le=1000.0, description="m; obstacles farther than this do not change the safety "
                                                         "term")
 

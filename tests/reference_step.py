@@ -46,6 +46,8 @@ def goal_cap(cfg, d_goal, err):
 def reason(cand, cfg, slowest, d_goal, goal_off_heading, goal_err):
     """Why the candidate is not admissible ("" when it is)."""
     brake_gap = cand["end_gap"] if cfg["safety_form"] == "endpoint" else cand["min_gap"]
+    if cfg.get("oncoming_only") and cfg["safety_form"] != "endpoint" and cand["min_gap"] > 0:
+        brake_gap = cand["static_gap"]  # only squares coming at the robot near it: brake for the walls
     if not cand["v"] ** 2 / (2 * cfg["a_v"]) < brake_gap:
         if cfg["safety_form"] != "endpoint" and cand["min_gap"] <= 0:
             return "contact along the rollout"
@@ -94,7 +96,8 @@ def step(cands, cfg, terms, weights, beta_of, state, goal, target, occ, res, ox,
     """The scorer on ``cands`` (a list of dicts with the CANDIDATE fields).
 
     ``cfg``: safety_form, d_sat, a_v, a_w, w_max, dt, goal_speed_cap, turn_limit (rad or None),
-    turn_speed, rho_per_candidate, least_bad, reach, face_limit (rad or None), face_radius; ``terms``: term names in order; ``weights``: name ->
+    turn_speed, rho_per_candidate, least_bad, reach, face_limit (rad or None), face_radius,
+    walls_only_oncoming; ``terms``: term names in order; ``weights``: name ->
     weight (the safety weight is replaced by ``beta_of(rho)``). Returns a dict of reasons, raw,
     rho, beta, norm, score (lists per candidate) and chosen, v, w.
     """
@@ -102,6 +105,10 @@ def step(cands, cfg, terms, weights, beta_of, state, goal, target, occ, res, ox,
     d_goal = math.hypot(target[0] - x, target[1] - y)
     err = wrap(math.atan2(goal[1] - y, goal[0] - x) - theta)
     slowest = min(c["v"] for c in cands)
+    if cfg.get("walls_only_oncoming"):
+        near = [o for o in squares if math.hypot(x - o["x"], y - o["y"]) < cfg["reach"] + o["half"]]
+        coming = [o for o in near if o["vx"] * (x - o["x"]) + o["vy"] * (y - o["y"]) > 0]
+        cfg = {**cfg, "oncoming_only": bool(near) and len(coming) == len(near)}
     reasons = [reason(c, cfg, slowest, d_goal, abs(err), err) for c in cands]
     raw = {t: [raw_term(t, c, cfg, goal, (x, y)) for c in cands] for t in terms}
     if cfg["rho_per_candidate"]:

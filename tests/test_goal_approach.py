@@ -1,6 +1,8 @@
-"""ea-dfa+'s two rules from the generated block worlds (docs/dynamic-scenes.md): near the Target
-the robot turns onto it in place (``local_planner.face_goal_deg``), and a replan round the moving
-squares keeps a square the robot is pressed against blocked (``sim.goals.grid_with_obstacles``)."""
+"""ea-dfa+'s rules from the generated block worlds (docs/dynamic-scenes.md): near the Target the
+robot turns onto it in place (``local_planner.face_goal_deg``); while only oncoming squares are
+near, the braking check measures the walls (``local_planner.brake_for_oncoming = false``); and a
+replan round the moving squares keeps a square the robot is pressed against blocked
+(``sim.goals.grid_with_obstacles``)."""
 
 from __future__ import annotations
 
@@ -22,20 +24,41 @@ def room(n):
     return Grid(occ=occ, res=1.0)
 
 
-def reasons(vs, goal, d_goal, face_deg=45.0, radius=1.5):
-    """The reasons ``assess`` gives candidates at speeds ``vs`` for a robot at (5, 5) facing +x."""
+def scoring(face_deg=None, radius=1.5, oncoming=False):
+    return one(SCORING, safety_form=1, d_sat=0.6, a_v=0.2, a_w=math.radians(50), dt=0.1, w_max=math.radians(40),
+               goal_speed_cap=False, turn_in_place=False, turn_limit=0.0, turn_speed=0.1, rho_per_candidate=False,
+               least_bad_fallback=False, reach=2.4, face_radius=radius if face_deg else 0.0,
+               face_limit=math.radians(face_deg or 0.0), walls_only_oncoming=oncoming)
+
+
+def cands(vs, static_gap=2.0, dynamic_gap=2.0):
+    """Straight candidates at speeds ``vs`` for a robot at (5, 5) facing +x."""
     c = np.zeros(len(vs), CANDIDATE)
     for i, v in enumerate(vs):
         c[i]["v"], c[i]["end_x"], c[i]["end_y"] = v, 5.0 + 3 * v, 5.0
-        c[i]["end_gap"] = c[i]["min_gap"] = c[i]["static_gap"] = c[i]["dynamic_gap"] = 2.0
-        c[i]["first_contact"] = -1
-    sc = one(SCORING, safety_form=1, d_sat=0.6, a_v=0.2, a_w=math.radians(50), dt=0.1, w_max=math.radians(40),
-             goal_speed_cap=False, turn_in_place=False, turn_limit=0.0, turn_speed=0.1, rho_per_candidate=False,
-             least_bad_fallback=False, reach=2.4, face_radius=radius if face_deg else 0.0, face_limit=math.radians(face_deg or 0.0))
+        c[i]["static_gap"], c[i]["dynamic_gap"] = static_gap, dynamic_gap
+        c[i]["end_gap"] = c[i]["min_gap"] = min(static_gap, dynamic_gap)
+        c[i]["first_contact"] = -1 if min(static_gap, dynamic_gap) > 0 else 3
+    return c
+
+
+def run_assess(c, sc, goal=(8.0, 5.0), d_goal=10.0, dyn=None):
     occ = np.zeros((10, 10), np.uint8)
+    dyn = np.zeros(0, OBSTACLE_STATE) if dyn is None else dyn
     reason, _, _ = assess(occ, 1.0, 0.0, 0.0, sc, np.zeros(1, np.int64), c, 5.0, 5.0, 0.0, goal[0], goal[1],
-                          d_goal, 5.0, 5.0, np.zeros(0, OBSTACLE_STATE))
+                          d_goal, 5.0, 5.0, dyn)
     return [REASONS[r] for r in reason]
+
+
+def reasons(vs, goal, d_goal, face_deg=45.0, radius=1.5):
+    """The reasons ``assess`` gives straight candidates at speeds ``vs`` with the face rule."""
+    return run_assess(cands(vs), scoring(face_deg, radius), goal, d_goal)
+
+
+def square(x, y, vx, vy):
+    out = np.zeros(1, OBSTACLE_STATE)
+    out[0]["x"], out[0]["y"], out[0]["vx"], out[0]["vy"], out[0]["half"] = x, y, vx, vy, 0.4
+    return out
 
 
 def test_face_goal_stops_the_robot_near_the_target_until_it_faces_the_local_goal():
@@ -75,6 +98,50 @@ def test_a_goal_beside_a_wall_is_reached_by_turning_onto_it():
     near = np.hypot(s["x"] - 6.5, s["y"] - 5.5) < 1.5
     assert (s["v"][near] < 0.1).any()  # it slowed to turn near the Target
     assert (s["chosen"] >= 0).all()
+
+
+def test_the_braking_check_measures_the_walls_while_only_oncoming_squares_are_near():
+    brake = "cannot brake before the obstacle"
+    # 0.5 m/s needs 0.5^2 / (2 * 0.2) = 0.625 m to stop: the square's predicted gap of 0.3 m is
+    # too short, the walls' 1.0 m is not
+    c = cands([0.3, 0.5], static_gap=1.0, dynamic_gap=0.3)  # 0.3 m/s needs 0.225 m: admissible either way
+    coming = square(7.0, 5.0, -0.3, 0.0)  # 2 m ahead (within reach 2.4 + 0.4), driving at the robot
+    going = square(7.0, 5.0, 0.3, 0.0)  # the same square driving away
+    assert run_assess(c, scoring(), dyn=coming) == ["", brake]  # the rule off: as before
+    assert run_assess(c, scoring(oncoming=True), dyn=coming) == ["", ""]
+    assert run_assess(c, scoring(oncoming=True), dyn=going) == ["", brake]
+    # one oncoming and one receding square near: the check measures both, as before
+    both = np.concatenate([coming, square(5.0, 7.0, 0.3, 0.0)])
+    assert run_assess(c, scoring(oncoming=True), dyn=both) == ["", brake]
+    # an oncoming square beyond reach (4 m) leaves the check as it was
+    assert run_assess(c, scoring(oncoming=True), dyn=square(9.0, 5.0, -0.3, 0.0)) == ["", brake]
+    # the walls still count, and a rollout touching the square is never admissible
+    assert run_assess(cands([0.5], static_gap=0.5, dynamic_gap=1.0), scoring(oncoming=True), dyn=coming) == [brake]
+    touching = cands([0.3], static_gap=1.0, dynamic_gap=-0.1)
+    assert run_assess(touching, scoring(oncoming=True), dyn=coming) == ["contact along the rollout"]
+
+
+def _corridor_run(brake_for_oncoming):
+    from eadfa_cli.sim import simulate
+
+    occ = np.ones((5, 16), np.uint8)
+    occ[1:4, 1:15] = 0  # a corridor 3 m wide, y 1-4
+    data = load_scenario(None, ["planner=ea-dfa+"])[0].model_dump()
+    data["local_planner"]["brake_for_oncoming"] = brake_for_oncoming
+    # a square drives along the corridor's centre line at the robot, 0.25 m/s
+    data.update(start=[14.5, 2.5], goal=[1.5, 2.5],
+                obstacles=[{"kind": "linear", "start": [3.0, 2.5], "velocity": [0.25, 0.0], "stop_at": [15.0, 2.5]}])
+    data["sim"]["max_time"] = 80.0
+    return simulate(Scenario.model_validate(data), Grid(occ=occ, res=1.0))
+
+
+def test_a_robot_steps_aside_from_an_oncoming_square_instead_of_waiting_in_its_lane():
+    # braking for the square too, the robot slows to a stop in its lane and is run over standing
+    before = _corridor_run(True).metrics
+    assert before.reached and before.collisions.dynamic_standing == 1
+    # braking for the walls only while the square comes at it, it keeps moving and passes beside it
+    after = _corridor_run(False).metrics
+    assert after.reached and after.collisions.static == 0 and after.collisions.dynamic == 0
 
 
 def test_a_replan_keeps_the_square_the_robot_is_pressed_against_blocked():

@@ -69,6 +69,7 @@ SCORING = np.dtype([
     ("rho_per_candidate", B1),  # occupancy at each candidate's end, not once per step
     ("least_bad_fallback", B1),  # predictive obstacles: the least-bad rollout when none is admissible
     ("reach", F8),  # m, v_max * predict_time: how far a rollout can go (the progress term's offset)
+    ("walls_only_oncoming", B1),  # ea-dfa+: with only oncoming squares near, the braking check measures the walls
     ("face_radius", F8), ("face_limit", F8),  # m, rad; ea-dfa+'s turn onto the goal in place near the Target (0: off)
 ])
 SAFETY_FORMS = ("endpoint", "guarded", "trajectory")

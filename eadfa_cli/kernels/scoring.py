@@ -108,7 +108,9 @@ def assess(occ, res, ox, oy, scoring, kinds, cands, x, y, theta, gx, gy, d_goal,
 
     Returns ``(reason, raw, rho)``: ``reason (nc,)`` a ``layouts.REASONS`` code per candidate
     (0 admissible; 1 contact along the rollout (guarded and trajectory forms); 2 cannot brake
-    within its braking gap, v^2 / (2 a_v) >= gap at the end (endpoint) or the minimum gap;
+    within its braking gap, v^2 / (2 a_v) >= gap at the end (endpoint) or the minimum gap (with
+    ``walls_only_oncoming``, while every moving square within ``reach`` of the robot is moving
+    toward it, the minimum gap to the walls, provided the rollout touches no square);
     3 above the goal-approach speed cap, min(sqrt(2 a_v d_goal), w_max d_goal / (2 |sin e|)) with e
     the bearing error to the local goal (|sin e| = 1 behind the robot); 4 above ``turn_speed`` while the
     local goal lies more than ``turn_limit`` off the heading; 5 faster than the window's slowest speed
@@ -121,9 +123,26 @@ def assess(occ, res, ox, oy, scoring, kinds, cands, x, y, theta, gx, gy, d_goal,
     nc = cands.shape[0]
     reason = np.zeros(nc, np.int64)
     two_a_v = 2.0 * p.a_v
+    walls_only = False
+    if p.walls_only_oncoming:
+        # ea-dfa+: every moving square within reach comes at the robot, so stopping short of one
+        # keeps none off; the braking check then measures the walls (no square may be touched)
+        n_near = 0
+        n_coming = 0
+        for k in range(dyn.shape[0]):
+            o = dyn[k]
+            dx = x - o.x
+            dy = y - o.y
+            if math.hypot(dx, dy) < p.reach + o.half:
+                n_near += 1
+                if o.vx * dx + o.vy * dy > 0.0:
+                    n_coming += 1
+        walls_only = n_near > 0 and n_coming == n_near
     for i in range(nc):
         c = cands[i]
         brake_gap = c.end_gap if p.safety_form == 0 else c.min_gap
+        if walls_only and p.safety_form != 0 and c.min_gap > 0.0:
+            brake_gap = c.static_gap
         if not c.v * c.v / two_a_v < brake_gap:
             reason[i] = 1 if p.safety_form != 0 and c.min_gap <= 0.0 else 2
     if p.goal_speed_cap:
