@@ -210,6 +210,9 @@ class LocalPlannerConfig(_Model):
                                      "(ea-dfa+): while every moving obstacle within v_max * predict_time of the "
                                      "robot is coming at it, the check measures the walls only, since stopping "
                                      "short of such an obstacle does not keep it off (no rollout may touch one)")
+    goal_visibility_near: bool = Field(False, description="with goal_visibility: a transition point the robot is "
+                                       "within switch_radius of is also passed only when the next one is in sight "
+                                       "(false: within switch_radius it is passed whatever the robot sees)")
     clearance_cap: float = Field(5.0, gt=0, le=1000.0, description="m; obstacles farther than this do not change the safety "
                                                         "term")
 

@@ -157,3 +157,22 @@ def test_a_replan_keeps_the_square_the_robot_is_pressed_against_blocked():
     # the robot's centre in a cell a square covers: that cell stays free, so a replan can start
     occ = grid_with_obstacles(grid, sq, 3.6, 3.5, 0.4).occ
     assert occ[3, 3] == 0 and occ[3, 4] == 1
+
+
+def test_goal_visibility_near_keeps_a_transition_point_until_the_next_one_is_in_sight():
+    from eadfa_cli.config import LocalPlannerConfig
+    from eadfa_cli.sim.goals import LocalGoalTracker
+
+    grid = room(8)
+    grid.occ[3, 4] = 1  # a block x 4-5, y 3-4
+    path = np.array([[6.5, 4.5], [3.5, 4.5], [3.5, 1.5]])  # P2 lies behind the block from the east
+    x, y = 4.3, 4.45  # 0.8 m from P1 (within switch_radius 1 m); the line to P2 crosses the block
+
+    def local_goal(near):
+        cfg = LocalPlannerConfig(goal_visibility=True, goal_visibility_near=near)
+        return LocalGoalTracker(path, grid, cfg, lambda *a: path).goal(x, y, 0.0, np.zeros(0, OBSTACLE_STATE), [])
+
+    assert local_goal(False) == (3.5, 1.5)  # within switch_radius: passed, though P2 cannot be seen
+    assert local_goal(True) == (3.5, 4.5)  # kept until P2 is in sight
+    x, y = 3.6, 4.2  # from here P2 is in sight (the line stays west of x = 4): passed either way
+    assert local_goal(True) == (3.5, 1.5)

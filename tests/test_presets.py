@@ -24,7 +24,8 @@ PIECES = {
     "ea-dfa+": {"guidance": "path", "weighting": "adaptive-2", "saturation": True,
                 "dynamic_obstacles": "predictive", "initial_heading": "path", "replan": True,
                 "goal_visibility": True, "turn_in_place_deg": 90.0, "replan_around_obstacles": True,
-                "max_replans": 5, "face_goal_deg": 45.0, "brake_for_oncoming": False, "weights": {"progress": 0.1}},
+                "max_replans": 5, "face_goal_deg": 45.0, "brake_for_oncoming": False,
+                "goal_visibility_near": True, "weights": {"progress": 0.1}},
 }
 
 

@@ -12,20 +12,22 @@ from ..types import Grid
 
 
 def advance_goal(path: np.ndarray, k: int, x: float, y: float, switch: float,
-                 visible: Callable[[np.ndarray], bool] | None = None) -> int:
+                 visible: Callable[[np.ndarray], bool] | None = None, near_needs_sight: bool = False) -> int:
     """SPEC §5.3: advance k while the robot is within ``switch`` of P_k or past it along
     P_{k-1} -> P_k.
 
     With ``visible`` (ea-dfa+'s goal visibility), "past it" advances only when the next point can
     be seen from the robot: after a detour the robot can be past a corridor mouth along the
-    incoming segment while the next point lies behind the corridor wall.
+    incoming segment while the next point lies behind the corridor wall. ``near_needs_sight``
+    (``goal_visibility_near``): "within ``switch``" too, so a robot pressed into a corner beside
+    P_k is not sent at a P_{k+1} behind the corner's block.
     """
     last = len(path) - 1
     while k < last:
         pk, prev = path[k], path[k - 1]
         near = math.hypot(x - pk[0], y - pk[1]) < switch
         passed = (x - pk[0]) * (pk[0] - prev[0]) + (y - pk[1]) * (pk[1] - prev[1]) > 0
-        if not near and passed and visible is not None and not visible(path[k + 1]):
+        if ((passed and not near) or (near and near_needs_sight)) and visible is not None and not visible(path[k + 1]):
             break
         if not (near or passed):
             break
@@ -112,7 +114,7 @@ class LocalGoalTracker:
         """The local goal for the robot at (x, y) at time t (advancing k; and with goal
         visibility, replanning once the goal has been hidden long enough)."""
         visible = self.visible(x, y) if self.visible is not None else None
-        self.k = advance_goal(self.path, self.k, x, y, self.switch, visible)
+        self.k = advance_goal(self.path, self.k, x, y, self.switch, visible, self.cfg.goal_visibility_near)
         goal = (float(self.path[self.k, 0]), float(self.path[self.k, 1]))
         if visible is None or not self.cfg.replan:
             return goal
@@ -128,7 +130,7 @@ class LocalGoalTracker:
                 return goal
             self.sight_replans += 1
             self._new_path(points)
-            self.k = advance_goal(self.path, 1, x, y, self.switch, visible)
+            self.k = advance_goal(self.path, 1, x, y, self.switch, visible, self.cfg.goal_visibility_near)
             goal = (float(self.path[self.k, 0]), float(self.path[self.k, 1]))
             events.append({"t": t, "kind": "replan", "reason": "goal_hidden", "x": x, "y": y})
         return goal
