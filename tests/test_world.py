@@ -209,7 +209,7 @@ def test_every_kind_of_replan_counts_against_one_cap():
     occ[3:7, 5] = 1  # a wall between the robot and its local goal: the goal is out of sight
     grid = Grid(occ=occ, res=1.0, origin=(0.0, 0.0))
     cfg = SimpleNamespace(replan=True, max_replans=3, switch_radius=1.0, goal_visibility=True, guidance="path",
-                          visibility_replan_after=1.0)
+                          visibility_replan_after=1.0, goal_visibility_near=False)
     path = np.array([[1.5, 5.5], [8.5, 5.5], [8.5, 8.5]])
     planned = []
 
