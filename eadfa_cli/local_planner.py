@@ -139,7 +139,7 @@ class LocalPlanner:
                            least_bad_fallback=cfg.dynamic_obstacles == "predictive",
                            reach=robot.v_max * cfg.predict_time,
                            face_radius=cfg.face_goal_radius if cfg.face_goal_deg is not None else 0.0,
-                           face_limit=math.radians(cfg.face_goal_deg or 0.0),
+                           face_limit=math.radians(cfg.face_goal_deg or 0.0), face_horizon=cfg.predict_time,
                            walls_only_oncoming=not cfg.brake_for_oncoming)
         self.predictor = predictor_of(cfg)
         self.dyn_mode = int(self.predictor.mode)

@@ -57,8 +57,8 @@ def reason(cand, cfg, slowest, d_goal, goal_off_heading, goal_err):
     if cfg["turn_limit"] is not None and goal_off_heading > cfg["turn_limit"] \
             and cand["v"] > max(cfg["turn_speed"], slowest) + 1e-12:
         return "local goal behind: turning slowly"
-    if cfg.get("face_limit") is not None and d_goal < cfg["face_radius"] and goal_off_heading > cfg["face_limit"] \
-            and cand["v"] > slowest + 1e-12:
+    if cfg.get("face_turn") is not None and not (cand["v"] <= slowest + 1e-12
+                                                 and cand["w"] * math.copysign(1.0, goal_err) >= cfg["face_turn"]):
         return "near the Target: turning onto it in place"
     return ""
 
@@ -96,7 +96,7 @@ def step(cands, cfg, terms, weights, beta_of, state, goal, target, occ, res, ox,
     """The scorer on ``cands`` (a list of dicts with the CANDIDATE fields).
 
     ``cfg``: safety_form, d_sat, a_v, a_w, w_max, dt, goal_speed_cap, turn_limit (rad or None),
-    turn_speed, rho_per_candidate, least_bad, reach, face_limit (rad or None), face_radius,
+    turn_speed, rho_per_candidate, least_bad, reach, face_limit (rad or None), face_radius, face_horizon (s),
     walls_only_oncoming; ``terms``: term names in order; ``weights``: name ->
     weight (the safety weight is replaced by ``beta_of(rho)``). Returns a dict of reasons, raw,
     rho, beta, norm, score (lists per candidate) and chosen, v, w.
@@ -110,6 +110,16 @@ def step(cands, cfg, terms, weights, beta_of, state, goal, target, occ, res, ox,
         coming = [o for o in near if o["vx"] * (x - o["x"]) + o["vy"] * (y - o["y"]) > 0]
         cfg = {**cfg, "oncoming_only": bool(near) and len(coming) == len(near)}
     reasons = [reason(c, cfg, slowest, d_goal, abs(err), err) for c in cands]
+    if cfg.get("face_limit") is not None and d_goal < cfg["face_radius"] and abs(err) > cfg["face_limit"]:
+        # near the Target: stop and turn toward the local goal, if such a turn is admissible
+        # ... at least fast enough to face it within the horizon, or as fast as the window turns
+        sign = math.copysign(1.0, err)
+        fastest = max([c["w"] * sign for c in cands if c["v"] <= slowest + 1e-12], default=0.0)  # the window's
+        if fastest > 0:
+            turning = {**cfg, "face_turn": min(abs(err) / cfg["face_horizon"], fastest) - 1e-12}
+            faced = [reason(c, turning, slowest, d_goal, abs(err), err) for c in cands]
+            if any(not why for why in faced):
+                reasons = faced
     raw = {t: [raw_term(t, c, cfg, goal, (x, y)) for c in cands] for t in terms}
     if cfg["rho_per_candidate"]:
         rho = [occupancy(occ, res, ox, oy, c["end_x"], c["end_y"], squares) for c in cands]

@@ -28,14 +28,15 @@ def scoring(face_deg=None, radius=1.5, oncoming=False):
     return one(SCORING, safety_form=1, d_sat=0.6, a_v=0.2, a_w=math.radians(50), dt=0.1, w_max=math.radians(40),
                goal_speed_cap=False, turn_in_place=False, turn_limit=0.0, turn_speed=0.1, rho_per_candidate=False,
                least_bad_fallback=False, reach=2.4, face_radius=radius if face_deg else 0.0,
-               face_limit=math.radians(face_deg or 0.0), walls_only_oncoming=oncoming)
+               face_limit=math.radians(face_deg or 0.0), face_horizon=3.0, walls_only_oncoming=oncoming)
 
 
 def cands(vs, static_gap=2.0, dynamic_gap=2.0):
-    """Straight candidates at speeds ``vs`` for a robot at (5, 5) facing +x."""
-    c = np.zeros(len(vs), CANDIDATE)
-    for i, v in enumerate(vs):
-        c[i]["v"], c[i]["end_x"], c[i]["end_y"] = v, 5.0 + 3 * v, 5.0
+    """Candidates for a robot at (5, 5) facing +x: speeds, or (v, w) pairs (w in rad/s)."""
+    pairs = [p if isinstance(p, tuple) else (p, 0.0) for p in vs]
+    c = np.zeros(len(pairs), CANDIDATE)
+    for i, (v, w) in enumerate(pairs):
+        c[i]["v"], c[i]["w"], c[i]["end_x"], c[i]["end_y"] = v, w, 5.0 + 3 * v, 5.0
         c[i]["static_gap"], c[i]["dynamic_gap"] = static_gap, dynamic_gap
         c[i]["end_gap"] = c[i]["min_gap"] = min(static_gap, dynamic_gap)
         c[i]["first_contact"] = -1 if min(static_gap, dynamic_gap) > 0 else 3
@@ -51,7 +52,7 @@ def run_assess(c, sc, goal=(8.0, 5.0), d_goal=10.0, dyn=None):
 
 
 def reasons(vs, goal, d_goal, face_deg=45.0, radius=1.5):
-    """The reasons ``assess`` gives straight candidates at speeds ``vs`` with the face rule."""
+    """The reasons ``assess`` gives the candidates ``vs`` with the face rule."""
     return run_assess(cands(vs), scoring(face_deg, radius), goal, d_goal)
 
 
@@ -63,16 +64,28 @@ def square(x, y, vx, vy):
 
 def test_face_goal_stops_the_robot_near_the_target_until_it_faces_the_local_goal():
     turning = "near the Target: turning onto it in place"
-    # the local goal 1 m to the left (90 deg off, more than 45) and the Target 1 m away (within 1.5 m):
-    # only the window's slowest speed stays admissible, so the robot brakes and turns
-    assert reasons([0.0, 0.1, 0.2], (5.0, 6.0), 1.0) == ["", turning, turning]
-    assert reasons([0.28, 0.3, 0.32], (5.0, 6.0), 1.0) == ["", turning, turning]  # moving: it slows
+    left, right = (0.0, 0.3), (0.0, -0.3)
+    # the local goal 1 m to the left (90 deg off, more than 45) and the Target 1 m away (within
+    # 1.5 m): only the window's slowest speed turning left (toward it) stays admissible
+    assert reasons([left, right, (0.0, 0.0), (0.1, 0.3), (0.2, 0.0)], (5.0, 6.0), 1.0) == \
+        ["", turning, turning, turning, turning]
+    assert reasons([(0.28, 0.3), (0.3, 0.3), (0.28, -0.3)], (5.0, 6.0), 1.0) == ["", turning, turning]  # moving: it slows
+    # it turns at least fast enough to face it within the 3 s horizon, (pi / 2) / 3 = 0.524 rad/s
+    assert reasons([(0.0, 0.05), (0.0, 0.3), (0.0, 0.6)], (5.0, 6.0), 1.0) == [turning, turning, ""]
+    # the window turns toward it at up to 0.6 rad/s, but that turn would touch: no change, so a
+    # polygon robot whose corner would swing into a wall is not held on the spot
+    c = cands([(0.0, 0.05), (0.0, 0.6), (0.2, 0.0)])
+    c[1]["min_gap"] = c[1]["static_gap"] = c[1]["end_gap"] = -0.01
+    c[1]["first_contact"] = 4
+    assert run_assess(c, scoring(45.0), (5.0, 6.0), 1.0) == ["", "contact along the rollout", ""]
+    # no admissible candidate turns toward it (a corner of a polygon robot would touch): no change
+    assert reasons([(0.0, 0.0), (0.1, -0.3)], (5.0, 6.0), 1.0) == ["", ""]
     # 40 deg off (atan2(0.839, 1)): within the limit, nothing changes; 50 deg off: it turns
-    assert reasons([0.0, 0.2], (6.0, 5.0 + math.tan(math.radians(40))), 1.3) == ["", ""]
-    assert reasons([0.0, 0.2], (6.0, 5.0 + math.tan(math.radians(50))), 1.3) == ["", turning]
+    assert reasons([left, (0.2, 0.0)], (6.0, 5.0 + math.tan(math.radians(40))), 1.3) == ["", ""]
+    assert reasons([left, (0.2, 0.0)], (6.0, 5.0 + math.tan(math.radians(50))), 1.3) == ["", turning]
     # the Target 1.6 m away (beyond face_goal_radius) or the rule off: nothing changes
-    assert reasons([0.0, 0.2], (5.0, 6.0), 1.6) == ["", ""]
-    assert reasons([0.0, 0.2], (5.0, 6.0), 1.0, face_deg=None) == ["", ""]
+    assert reasons([left, (0.2, 0.0)], (5.0, 6.0), 1.6) == ["", ""]
+    assert reasons([left, (0.2, 0.0)], (5.0, 6.0), 1.0, face_deg=None) == ["", ""]
 
 
 def _run(face_deg):

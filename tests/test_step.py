@@ -34,7 +34,7 @@ def scoring(**kw):
     cfg = dict(safety_form=1, d_sat=0.6, a_v=0.2, a_w=math.radians(50), w_max=math.radians(40), dt=0.1,
                goal_speed_cap=False,
                turn_in_place=False, turn_limit=0.0, turn_speed=0.1, rho_per_candidate=False,
-               least_bad_fallback=False, reach=2.4, face_radius=0.0, face_limit=0.0,
+               least_bad_fallback=False, reach=2.4, face_radius=0.0, face_limit=0.0, face_horizon=3.0,
                walls_only_oncoming=False)
     cfg.update(kw)
     return one(SCORING, **cfg)
@@ -226,7 +226,7 @@ def _twin_config(lp: LocalPlanner):
                 turn_speed=c.turn_speed, rho_per_candidate=c.rho_mode == "per-candidate",
                 least_bad=c.dynamic_obstacles == "predictive", reach=lp.robot.v_max * c.predict_time,
                 face_limit=math.radians(c.face_goal_deg) if c.face_goal_deg is not None else None,
-                face_radius=c.face_goal_radius, walls_only_oncoming=not c.brake_for_oncoming)
+                face_radius=c.face_goal_radius, face_horizon=c.predict_time, walls_only_oncoming=not c.brake_for_oncoming)
 
 
 @pytest.mark.parametrize("sets", [

@@ -71,6 +71,7 @@ SCORING = np.dtype([
     ("reach", F8),  # m, v_max * predict_time: how far a rollout can go (the progress term's offset)
     ("walls_only_oncoming", B1),  # ea-dfa+: with only oncoming squares near, the braking check measures the walls
     ("face_radius", F8), ("face_limit", F8),  # m, rad; ea-dfa+'s turn onto the goal in place near the Target (0: off)
+    ("face_horizon", F8),  # s, the predict_time: that turn faces the local goal within it
 ])
 SAFETY_FORMS = ("endpoint", "guarded", "trajectory")
 

@@ -99,6 +99,36 @@ def _cap_speed(cands, reason, cap, why):
 
 
 @njit
+def _face_goal(cands, reason, err, horizon):
+    """Near the Target with the local goal ``err`` (rad, signed) off the heading: of the admissible
+    candidates, only those at the window's slowest speed that turn toward the local goal at least
+    at ``|err| / horizon`` (so that they face it within the rollout horizon, s), or as fast as
+    the window turns toward it when it cannot turn that fast, stay admissible (reason 5 for the
+    others). When no admissible candidate turns that fast, nothing changes: a turn that would
+    touch (a polygon footprint's corner) must not freeze the robot."""
+    v_lo = cands[0].v
+    for i in range(1, cands.shape[0]):
+        v_lo = min(v_lo, cands[i].v)
+    sign = 1.0 if err > 0.0 else -1.0
+    fastest = 0.0  # the window's fastest turn toward the local goal, admissible or not
+    for i in range(cands.shape[0]):
+        if cands[i].v <= v_lo + 1e-12:
+            fastest = max(fastest, cands[i].w * sign)
+    if fastest <= 0.0:
+        return
+    need = min(abs(err) / horizon, fastest) - 1e-12
+    keep = 0
+    for i in range(cands.shape[0]):
+        if reason[i] == 0 and cands[i].v <= v_lo + 1e-12 and cands[i].w * sign >= need:
+            keep += 1
+    if keep == 0:
+        return
+    for i in range(cands.shape[0]):
+        if reason[i] == 0 and not (cands[i].v <= v_lo + 1e-12 and cands[i].w * sign >= need):
+            reason[i] = 5
+
+
+@njit
 def assess(occ, res, ox, oy, scoring, kinds, cands, x, y, theta, gx, gy, d_goal, rho_x, rho_y, dyn):
     """Admissibility, the built-in terms and the occupancy of one step.
 
@@ -113,9 +143,11 @@ def assess(occ, res, ox, oy, scoring, kinds, cands, x, y, theta, gx, gy, d_goal,
     toward it, the minimum gap to the walls, provided the rollout touches no square);
     3 above the goal-approach speed cap, min(sqrt(2 a_v d_goal), w_max d_goal / (2 |sin e|)) with e
     the bearing error to the local goal (|sin e| = 1 behind the robot); 4 above ``turn_speed`` while the
-    local goal lies more than ``turn_limit`` off the heading; 5 faster than the window's slowest speed
-    while the Target is nearer than ``face_radius`` and the local goal lies more than ``face_limit``
-    off the heading: the robot stops and turns onto it in place); ``raw (n_terms, nc)`` the built-in
+    local goal lies more than ``turn_limit`` off the heading; 5 while the Target is nearer than
+    ``face_radius`` and the local goal lies more than ``face_limit`` off the heading, a candidate
+    faster than the window's slowest speed or turning toward the local goal slower than
+    ``|error| / face_horizon`` (or than the window's fastest turn toward it), when such a turn is
+    admissible: the robot stops and turns onto it in place); ``raw (n_terms, nc)`` the built-in
     terms' rows (rows of Python terms left 0); ``rho`` the occupancy, one value per candidate
     (at its end) or one for the step.
     """
@@ -160,9 +192,9 @@ def assess(occ, res, ox, oy, scoring, kinds, cands, x, y, theta, gx, gy, d_goal,
         if off > p.turn_limit:
             _cap_speed(cands, reason, p.turn_speed, 4)
     if p.face_radius > 0.0 and d_goal < p.face_radius:
-        off = abs(wrap_angle(math.atan2(gy - y, gx - x) - theta))
-        if off > p.face_limit:
-            _cap_speed(cands, reason, 0.0, 5)
+        err = wrap_angle(math.atan2(gy - y, gx - x) - theta)
+        if abs(err) > p.face_limit:
+            _face_goal(cands, reason, err, p.face_horizon)
     raw = np.zeros((kinds.shape[0], nc))
     for e in range(kinds.shape[0]):
         if kinds[e] == 0:
