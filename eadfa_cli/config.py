@@ -207,9 +207,11 @@ class LocalPlannerConfig(_Model):
                                     "face_goal_deg applies")
     brake_for_oncoming: bool = Field(True, description="true: the braking check (v^2 / (2 a_v) below the "
                                      "rollout's least gap) measures walls and moving obstacles alike | false "
-                                     "(ea-dfa+): while every moving obstacle within v_max * predict_time of the "
-                                     "robot is coming at it, the check measures the walls only, since stopping "
-                                     "short of such an obstacle does not keep it off (no rollout may touch one)")
+                                     "(ea-dfa+): with a predictor that moves the obstacles (constant velocity), "
+                                     "while every moving obstacle within v_max * predict_time of the robot is "
+                                     "coming at it, the check measures the walls only, since stopping short of "
+                                     "such an obstacle does not keep it off (no rollout may touch one as "
+                                     "predicted)")
     goal_visibility_near: bool = Field(False, description="with goal_visibility: a transition point the robot is "
                                        "within switch_radius of is also passed only when the next one is in sight "
                                        "(false: within switch_radius it is passed whatever the robot sees)")

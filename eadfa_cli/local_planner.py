@@ -140,9 +140,11 @@ class LocalPlanner:
                            reach=robot.v_max * cfg.predict_time,
                            face_radius=cfg.face_goal_radius if cfg.face_goal_deg is not None else 0.0,
                            face_limit=math.radians(cfg.face_goal_deg or 0.0), face_horizon=cfg.predict_time,
-                           walls_only_oncoming=not cfg.brake_for_oncoming)
+                           walls_only_oncoming=False)
         self.predictor = predictor_of(cfg)
         self.dyn_mode = int(self.predictor.mode)
+        # braking for the walls alone needs rollouts that see the squares move (a prediction)
+        self.scoring[0]["walls_only_oncoming"] = not cfg.brake_for_oncoming and self.dyn_mode == 2
         # a prediction AND the square where it stands now (``present``; predictive_footprints =
         # "both", ours): a prediction sees a square that moves away as gone, though a scripted
         # square may turn round or stop (docs/design/local-planner.md)

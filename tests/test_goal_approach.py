@@ -189,3 +189,17 @@ def test_goal_visibility_near_keeps_a_transition_point_until_the_next_one_is_in_
     assert local_goal(True) == (3.5, 4.5)  # kept until P2 is in sight
     x, y = 3.6, 4.2  # from here P2 is in sight (the line stays west of x = 4): passed either way
     assert local_goal(True) == (3.5, 1.5)
+
+
+def test_braking_for_the_walls_alone_needs_a_predictor_that_moves_the_squares():
+    from eadfa_cli.config import LocalPlannerConfig, RobotConfig
+    from eadfa_cli.local_planner import LocalPlanner
+
+    def rule(**kw):
+        lp = LocalPlanner(LocalPlannerConfig(brake_for_oncoming=False, **kw), RobotConfig(), room(8))
+        return bool(lp.scoring[0]["walls_only_oncoming"])
+
+    # squares seen where they stand (the paper's method) never come nearer in a rollout: the braking
+    # check is all that keeps the robot off one, so it stays
+    assert rule(dynamic_obstacles="predictive") and not rule(dynamic_obstacles="current")
+    assert not rule(dynamic_obstacles="ignore") and rule(predictor="constant-velocity-growing")
