@@ -200,6 +200,21 @@ class LocalPlannerConfig(_Model):
                                                         "heading (unset: off)")
     turn_speed: float = Field(0.1, ge=0, le=100.0, description="m/s; the speed limit while turning toward the local goal "
                                                      "(turn_in_place_deg)")
+    face_goal_deg: float | None = Field(None, gt=0, le=180, description="deg; within face_goal_radius of the Target, "
+                                        "stop and turn in place while the local goal lies more than this off the "
+                                        "heading (unset: off)")
+    face_goal_radius: float = Field(1.5, gt=0, le=FAR, description="m; the distance to the Target within which "
+                                    "face_goal_deg applies")
+    brake_for_oncoming: bool = Field(True, description="true: the braking check (v^2 / (2 a_v) below the "
+                                     "rollout's least gap) measures walls and moving obstacles alike | false "
+                                     "(ea-dfa+): with a predictor that moves the obstacles (constant velocity), "
+                                     "while every moving obstacle within v_max * predict_time of the robot is "
+                                     "coming at it, the check measures the walls only, since stopping short of "
+                                     "such an obstacle does not keep it off (no rollout may touch one as "
+                                     "predicted)")
+    goal_visibility_near: bool = Field(False, description="with goal_visibility: a transition point the robot is "
+                                       "within switch_radius of is also passed only when the next one is in sight "
+                                       "(false: within switch_radius it is passed whatever the robot sees)")
     clearance_cap: float = Field(5.0, gt=0, le=1000.0, description="m; obstacles farther than this do not change the safety "
                                                         "term")
 

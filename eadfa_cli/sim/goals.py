@@ -12,20 +12,22 @@ from ..types import Grid
 
 
 def advance_goal(path: np.ndarray, k: int, x: float, y: float, switch: float,
-                 visible: Callable[[np.ndarray], bool] | None = None) -> int:
+                 visible: Callable[[np.ndarray], bool] | None = None, near_needs_sight: bool = False) -> int:
     """SPEC §5.3: advance k while the robot is within ``switch`` of P_k or past it along
     P_{k-1} -> P_k.
 
     With ``visible`` (ea-dfa+'s goal visibility), "past it" advances only when the next point can
     be seen from the robot: after a detour the robot can be past a corridor mouth along the
-    incoming segment while the next point lies behind the corridor wall.
+    incoming segment while the next point lies behind the corridor wall. ``near_needs_sight``
+    (``goal_visibility_near``): "within ``switch``" too, so a robot pressed into a corner beside
+    P_k is not sent at a P_{k+1} behind the corner's block.
     """
     last = len(path) - 1
     while k < last:
         pk, prev = path[k], path[k - 1]
         near = math.hypot(x - pk[0], y - pk[1]) < switch
         passed = (x - pk[0]) * (pk[0] - prev[0]) + (y - pk[1]) * (pk[1] - prev[1]) > 0
-        if not near and passed and visible is not None and not visible(path[k + 1]):
+        if ((passed and not near) or (near and near_needs_sight)) and visible is not None and not visible(path[k + 1]):
             break
         if not (near or passed):
             break
@@ -35,8 +37,10 @@ def advance_goal(path: np.ndarray, k: int, x: float, y: float, switch: float,
 
 def grid_with_obstacles(grid: Grid, dyn: np.ndarray, x: float, y: float, radius: float) -> Grid:
     """A copy of ``grid`` with the cells under the moving squares ``dyn`` blocked (ea-dfa+'s
-    replan round them); the robot's own cell and those it touches stay as they were, so the
-    replan can start."""
+    replan round them). The cells the robot's disc (``radius``) touches stay as they were, so
+    the replan can start, except those a square covers: a robot pressed against a parked square
+    would otherwise unblock the square's own cells and replan straight through it. The cell
+    holding the robot's centre always stays as it was."""
     occ = grid.occ.copy()
     res, (ox, oy) = grid.res, grid.origin
     rows, cols = occ.shape
@@ -44,14 +48,26 @@ def grid_with_obstacles(grid: Grid, dyn: np.ndarray, x: float, y: float, radius:
     def span(lo, hi, origin, n):
         return max(0, int(math.floor((lo - origin) / res))), min(n, int(math.floor((hi - origin) / res)) + 1)
 
+    under = np.zeros_like(occ, dtype=bool)
     for o in dyn:
         c0, c1 = span(o["x"] - o["half"], o["x"] + o["half"], ox, cols)
         r0, r1 = span(o["y"] - o["half"], o["y"] + o["half"], oy, rows)
-        occ[r0:r1, c0:c1] = 1
+        under[r0:r1, c0:c1] = True
+    occ[under] = 1
     c0, c1 = span(x - radius, x + radius, ox, cols)
     r0, r1 = span(y - radius, y + radius, oy, rows)
-    occ[r0:r1, c0:c1] = grid.occ[r0:r1, c0:c1]
+    keep = ~under[r0:r1, c0:c1]
+    occ[r0:r1, c0:c1][keep] = grid.occ[r0:r1, c0:c1][keep]
+    c, r = int(math.floor((x - ox) / res)), int(math.floor((y - oy) / res))
+    if 0 <= r < rows and 0 <= c < cols:
+        occ[r, c] = grid.occ[r, c]
     return Grid(occ=occ, res=res, origin=grid.origin, source=grid.source, meta=grid.meta)
+
+
+def cell_centre(grid: Grid, x: float, y: float) -> tuple[float, float]:
+    """The centre of the cell holding (x, y)."""
+    res, (ox, oy) = grid.res, grid.origin
+    return (ox + (math.floor((x - ox) / res) + 0.5) * res, oy + (math.floor((y - oy) / res) + 0.5) * res)
 
 
 class LocalGoalTracker:
@@ -98,7 +114,7 @@ class LocalGoalTracker:
         """The local goal for the robot at (x, y) at time t (advancing k; and with goal
         visibility, replanning once the goal has been hidden long enough)."""
         visible = self.visible(x, y) if self.visible is not None else None
-        self.k = advance_goal(self.path, self.k, x, y, self.switch, visible)
+        self.k = advance_goal(self.path, self.k, x, y, self.switch, visible, self.cfg.goal_visibility_near)
         goal = (float(self.path[self.k, 0]), float(self.path[self.k, 1]))
         if visible is None or not self.cfg.replan:
             return goal
@@ -114,7 +130,7 @@ class LocalGoalTracker:
                 return goal
             self.sight_replans += 1
             self._new_path(points)
-            self.k = advance_goal(self.path, 1, x, y, self.switch, visible)
+            self.k = advance_goal(self.path, 1, x, y, self.switch, visible, self.cfg.goal_visibility_near)
             goal = (float(self.path[self.k, 0]), float(self.path[self.k, 1]))
             events.append({"t": t, "kind": "replan", "reason": "goal_hidden", "x": x, "y": y})
         return goal
