@@ -101,8 +101,10 @@ def test_the_pages_do_not_depend_on_the_terminal(pages, monkeypatch):
 
 
 def test_every_model_of_the_config_module_has_its_section():
+    # the models defined in the config modules (config_local holds the local planner's)
+    modules = {config.__name__, f"{config.__package__}.config_local"}
     models = {cls for cls in vars(config).values()
-              if isinstance(cls, type) and issubclass(cls, BaseModel) and cls.__module__ == config.__name__
+              if isinstance(cls, type) and issubclass(cls, BaseModel) and cls.__module__ in modules
               and cls is not config._Model}
     assert models == set(SECTIONS.values())
 
