@@ -185,6 +185,31 @@ def test_still_watch_flags_stillness_and_a_turn_rate_flipping_on_the_spot():
     assert not w.stuck()
 
 
+def _stuck_events(xs, stuck_time=1.0):
+    w = StillWatch(RecoveryConfig(stuck_time=stuck_time, stuck_dist=0.1), 0.1)
+    events = []
+    for k, x in enumerate(xs):
+        w.push(x, 2.0, 0.0)
+        ev = w.stuck_event(0.1 * k, x, 2.0, 1.0, math.inf, np.zeros(0, OBSTACLE_STATE), 0.75)
+        if ev is not None:
+            events.append(round(ev["t"], 6))
+    return events
+
+
+def test_a_still_spell_that_flickers_at_the_threshold_is_one_stuck_event():
+    """stuck_time 1 s at dt 0.1 (a window of 11 poses), stuck_dist 0.1 m."""
+    # standing from t = 0, then one step of 0.15 m at k = 14, then standing again: stuck from
+    # k = 10 (poses 0-10) and again once the window holds only the new place (poses 14-24)
+    assert _stuck_events([1.0] * 14 + [1.15] * 16) == [1.0, 2.4]
+    # creeping at the threshold: 10 poses cover 0.0998 m, and every third pose is 0.4 mm ahead,
+    # so stuck() flips from one step to the next; one event per stuck_time at most, not one a flip
+    creep = [0.00998 * k + (0.0004 if k % 3 == 0 else 0.0) for k in range(40)]
+    events = _stuck_events(creep)
+    assert events and all(b - a >= 1.0 - 1e-9 for a, b in zip(events, events[1:]))
+    flips = sum(1 for k in range(11, 40) if (creep[k] - creep[k - 10] < 0.1) != (creep[k - 1] - creep[k - 11] < 0.1))
+    assert flips >= 10  # the spell did flicker
+
+
 def test_a_robot_wedged_by_a_parked_square_records_why_it_stands():
     from eadfa_cli.sim import simulate
 

@@ -52,6 +52,7 @@ class StillWatch:
         self.buf = np.zeros((self.n, 3))  # x, y, w: a ring
         self.count = 0
         self.spell = False  # inside a still spell already reported
+        self.reported_t = -math.inf  # when the last stuck event was recorded
         self.goal = None  # the local goal whose distance the progress test watches
         self.best, self.best_t, self.t = math.inf, 0.0, 0.0
 
@@ -114,13 +115,18 @@ class StillWatch:
         return flips >= self.cfg.oscillation_flips and moved < self.cfg.oscillation_dist
 
     def stuck_event(self, t, x, y, gap_static, gap_dynamic, dyn, near: float) -> dict | None:
-        """The ``stuck`` event at the start of a still spell (None within one, or when moving)."""
+        """The ``stuck`` event at the start of a still spell (None within one, or when moving). A
+        spell that starts again within ``stuck_time`` of the last event is the same one: a robot
+        edging about at the ``stuck_dist`` threshold leaves one event, not one a step."""
         if not self.stuck():
             self.spell = False
             return None
         if self.spell:
             return None
         self.spell = True
+        if t - self.reported_t < self.cfg.stuck_time:
+            return None
+        self.reported_t = t
         speed = nearest_speed(dyn, x, y)
         return {"t": t, "kind": "stuck", "x": x, "y": y, "still_s": self.cfg.stuck_time,
                 "beside": beside(gap_static, gap_dynamic, speed, near),
