@@ -14,7 +14,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, Field, field_validator, model_validator
 
 from .bundled import unknown_planner, unknown_robot
-from .config_base import (  # noqa: F401
+from .config_base import (
     FAR,
     FAST,
     LONG,
@@ -25,7 +25,7 @@ from .config_base import (  # noqa: F401
     _known,
     _Model,
 )
-from .config_local import LocalPlannerConfig  # noqa: F401  (a table of Scenario, imported from here)
+from .config_local import LocalPlannerConfig
 
 
 class MapConfig(_Model):
