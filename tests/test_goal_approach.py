@@ -14,7 +14,7 @@ from eadfa_cli.config import Scenario
 from eadfa_cli.kernels.layouts import CANDIDATE, OBSTACLE_STATE, REASONS, SCORING, one
 from eadfa_cli.kernels.scoring import assess
 from eadfa_cli.loading import load_scenario
-from eadfa_cli.sim.goals import cell_centre, grid_with_obstacles
+from eadfa_cli.sim.goals import grid_with_obstacles
 from eadfa_cli.types import Grid
 
 
@@ -166,7 +166,7 @@ def test_a_replan_keeps_the_square_the_robot_is_pressed_against_blocked():
     assert occ[3, 3] == 1 and occ[3, 4] == 1  # the square's cells stay blocked though the robot touches them
     assert occ[4, 3] == 0  # the robot's own cell stays free
     assert occ[3, 2] == 0 and occ[4, 4] == 0  # what the robot touches that no square covers stays free
-    assert cell_centre(grid, x, y) == (3.5, 4.5)
+    assert grid.cell_centre(*grid.world_to_cell(x, y)) == (3.5, 4.5)  # where that replan starts
     # the robot's centre in a cell a square covers: that cell stays free, so a replan can start
     occ = grid_with_obstacles(grid, sq, 3.6, 3.5, 0.4).occ
     assert occ[3, 3] == 0 and occ[3, 4] == 1

@@ -58,16 +58,10 @@ def grid_with_obstacles(grid: Grid, dyn: np.ndarray, x: float, y: float, radius:
     r0, r1 = span(y - radius, y + radius, oy, rows)
     keep = ~under[r0:r1, c0:c1]
     occ[r0:r1, c0:c1][keep] = grid.occ[r0:r1, c0:c1][keep]
-    c, r = int(math.floor((x - ox) / res)), int(math.floor((y - oy) / res))
-    if 0 <= r < rows and 0 <= c < cols:
+    c, r = grid.world_to_cell(x, y)
+    if grid.inside(c, r):
         occ[r, c] = grid.occ[r, c]
     return Grid(occ=occ, res=res, origin=grid.origin, source=grid.source, meta=grid.meta)
-
-
-def cell_centre(grid: Grid, x: float, y: float) -> tuple[float, float]:
-    """The centre of the cell holding (x, y)."""
-    res, (ox, oy) = grid.res, grid.origin
-    return (ox + (math.floor((x - ox) / res) + 0.5) * res, oy + (math.floor((y - oy) / res) + 0.5) * res)
 
 
 class LocalGoalTracker:

@@ -20,7 +20,7 @@ from ..types import Grid
 from ..warmup import ensure, units_for
 from .clocks import ProgressClocks
 from .contacts import ContactCounter
-from .goals import LocalGoalTracker, cell_centre, grid_with_obstacles
+from .goals import LocalGoalTracker, grid_with_obstacles
 from .perturb import obstacle_sensor, start_pose, true_obstacles
 from .recovery import RecoveryContext, RecoveryController, StillWatch, moving_within
 from .stepper import Stepper
@@ -74,7 +74,7 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
                 return plan(around, (px, py), target, scn.global_planner, robot, map_cfg=scn.map).final.points
             except StartInvalid:  # pressed against a square: from its cell's centre, when the robot fits there
                 try:
-                    pts = plan(around, cell_centre(grid, px, py), target, scn.global_planner, robot,
+                    pts = plan(around, grid.cell_centre(*grid.world_to_cell(px, py)), target, scn.global_planner, robot,
                                map_cfg=scn.map).final.points
                     return np.vstack([[px, py], pts])
                 except EadfaError:
