@@ -197,3 +197,42 @@ def test_first_plan_says_it_compiles_and_gives_the_warm_plan(tmp_path):
     assert cold.stderr.startswith("eadfa: compiling kernels, once, ~") and warm.stderr == ""
     a, b = json.loads(cold.stdout), json.loads(warm.stdout)
     assert a["path"] == b["path"] and [s["length"] for s in a["stages"]] == [s["length"] for s in b["stages"]]
+
+
+CALL_ACROSS_FILES = """
+import json, sys
+sys.path.insert(0, sys.argv[1])
+import numpy as np
+from kpkg.clearance import nearby_dynamic
+from kpkg.layouts import OBSTACLE_STATE
+dyn = np.zeros(1, OBSTACLE_STATE)
+dyn[0]["x"], dyn[0]["y"], dyn[0]["half"] = 3.0, 4.0, 0.5
+# the square is 4.5 m from the origin: within reach 5.0
+print(json.dumps(int(nearby_dynamic(0.0, 0.0, 5.0, 1.0, dyn, 1).shape[0])))
+"""
+
+
+def test_a_cached_kernel_recompiles_when_a_helper_in_another_file_changes(tmp_path):
+    """numba stamps a cached kernel with its own file only; ``clearance.nearby_dynamic`` calls
+    ``geometry.point_box_dist``, so without the digest of all kernel files in the stamp the
+    second run below loads the first run's machine code and still counts the square."""
+    pkg = tmp_path / "kpkg"
+    pkg.mkdir()
+    src = ROOT / "eadfa_cli" / "kernels"
+    for f in src.glob("*.py"):
+        (pkg / f.name).write_text(f.read_text())
+
+    def run() -> int:
+        r = subprocess.run([sys.executable, "-c", CALL_ACROSS_FILES, str(tmp_path)], capture_output=True,
+                           text=True, timeout=300, env={k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"})
+        assert r.returncode == 0, r.stderr
+        return json.loads(r.stdout.splitlines()[-1])
+
+    assert run() == 1
+    assert list(pkg.glob("__pycache__/clearance.nearby_dynamic*.nbi"))  # cached, not only compiled
+    geometry = pkg / "geometry.py"
+    text = geometry.read_text()
+    body = "    return math.sqrt(dx * dx + dy * dy)\n"
+    assert text.count(body) >= 1
+    geometry.write_text(text.replace(body, "    return 100.0 + math.sqrt(dx * dx + dy * dy)\n", 1))
+    assert run() == 0

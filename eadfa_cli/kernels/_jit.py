@@ -1,5 +1,9 @@
 """The one place jit flags are set. ``NUMBA_DISABLE_JIT=1`` turns every kernel into Python."""
 
+import functools
+import hashlib
+from pathlib import Path
+
 from numba.core import config, types
 from numba.core.registry import CPUDispatcher
 
@@ -18,6 +22,30 @@ class Kernel(CPUDispatcher):
                                          {k: types.unliteral(v) for k, v in kws.items()})
 
 
+def sources_digest(directory: Path) -> bytes:
+    """A digest of every ``*.py`` file in ``directory`` (names and contents)."""
+    h = hashlib.sha256()
+    for path in sorted(Path(directory).glob("*.py")):
+        h.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    return h.digest()
+
+
+@functools.lru_cache(maxsize=1)
+def kernels_digest() -> bytes:
+    """``sources_digest`` of this package: part of every kernel's cache stamp."""
+    return sources_digest(Path(__file__).parent)
+
+
+def _stamp_with_all_kernels(disp):
+    """numba stamps a cached kernel with its own file only, so machine code that inlined or
+    linked a helper from another file outlived a change to that helper (a kernel kept running the
+    old helper until its own file changed). The stamp also holds the digest of every kernel file:
+    a change to any of them recompiles them all, once. (``_cache_file._source_stamp`` is numba's
+    own attribute, compared with the stamp in the cache index on every load.)"""
+    cache_file = disp._cache._cache_file
+    cache_file._source_stamp = (cache_file._source_stamp, kernels_digest())
+
+
 def _jit(fn, **options):
     if config.DISABLE_JIT:
         return fn
@@ -26,6 +54,7 @@ def _jit(fn, **options):
     disp = Kernel(py_func=fn, locals={}, targetoptions={"nopython": True, "boundscheck": None, **options})
     if cache:
         disp.enable_caching()
+        _stamp_with_all_kernels(disp)
     return disp
 
 
