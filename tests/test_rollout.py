@@ -294,11 +294,49 @@ def test_prune_keeps_every_square_that_can_be_nearest():
         xhi, yhi = xlo + rng.uniform(0, 2), ylo + rng.uniform(0, 2)
         cap = float(rng.uniform(0.2, 6.0))
         keep = np.empty(m, np.int64)
-        k = cl._prune(sq, m, xlo, xhi, ylo, yhi, cap, keep)
+        k = cl._prune(sq, m, xlo, xhi, ylo, yhi, cap, keep, math.inf, np.empty(m))
         px, py = rng.uniform(xlo, xhi, 50), rng.uniform(ylo, yhi, 50)
         px[:4], py[:4] = [xlo, xhi, xlo, xhi], [ylo, ylo, yhi, yhi]  # the corners too
         for a, b in zip(px, py):
             q = min(cap, 2.0 * cap * rng.random())
+            assert cl.squares_clearance(sq[keep[:k]], a, b, q) == cl.squares_clearance(sq, a, b, q)
+
+
+def _cell_boxes(occ, res, ox, oy):
+    r, c = np.nonzero(occ)
+    return np.stack([ox + c * res, oy + r * res, ox + (c + 1) * res, oy + (r + 1) * res], axis=1)
+
+
+def test_field_upper_bounds_the_clearance_from_above_by_at_most_a_cell_diagonal():
+    rng = np.random.default_rng(12)
+    for res, ox, oy in ((0.05, -1.3, 2.0), (1.0, 0.0, 0.0)):
+        occ = random_occ(rng, 23, 31, 0.15)
+        field, sq = field_of(occ, res, ox, oy), _cell_boxes(occ, res, ox, oy)
+        w, h = 31 * res, 23 * res
+        for px, py in zip(rng.uniform(ox, ox + w, 400), rng.uniform(oy, oy + h, 400)):
+            exact = min(cl.squares_clearance(sq, px, py, math.inf), px - ox, ox + w - px, py - oy, oy + h - py)
+            ub = cl.field_upper(field, res, ox, oy, px, py)
+            assert exact - 1e-12 <= ub <= exact + math.sqrt(2.0) * res + 1e-12
+    assert cl.field_upper(field, res, ox, oy, ox - 0.01, oy + 0.5) == math.inf  # off the map
+
+
+def test_prune_with_the_field_bound_keeps_every_square_that_can_be_nearest():
+    """The rollouts' per-pose search: squares kept by ``_prune`` with ``field_upper`` at the pose
+    box's centre give the same clearance, to the bit, as all the map's squares and its border."""
+    rng = np.random.default_rng(13)
+    res, ox, oy = 0.05, 0.4, -0.7
+    occ = random_occ(rng, 60, 60, 0.08)
+    field, sq = field_of(occ, res, ox, oy), _cell_boxes(occ, res, ox, oy)
+    side = 60 * res
+    keep, d2s = np.empty(len(sq), np.int64), np.empty(len(sq))
+    for _ in range(300):
+        xlo, ylo = ox + rng.uniform(0, side - 0.5, 2) + [0, oy - ox]
+        xhi, yhi = xlo + rng.uniform(0, 0.5), ylo + rng.uniform(0, 0.5)
+        cap = float(rng.uniform(0.05, 1.5))
+        ub = cl.field_upper(field, res, ox, oy, 0.5 * (xlo + xhi), 0.5 * (ylo + yhi))
+        k = cl._prune(sq, len(sq), xlo, xhi, ylo, yhi, cap, keep, ub, d2s)
+        for a, b in zip(rng.uniform(xlo, xhi, 30), rng.uniform(ylo, yhi, 30)):
+            q = min(cap, a - ox, ox + side - a, b - oy, oy + side - b)
             assert cl.squares_clearance(sq[keep[:k]], a, b, q) == cl.squares_clearance(sq, a, b, q)
 
 

@@ -189,62 +189,86 @@ def _pose_box(px, py, nv, iv_lo, iv_hi, slack_x, slack_y, w0, w1):
 
 
 @njit
-def _prune(sq, m, xlo, xhi, ylo, yhi, cap, out):
+def field_upper(field, res, ox, oy, px, py):
+    """An upper bound of the distance from (px, py) to the nearest blocked square or the border:
+    ``field[c] + |p - centre(c)|`` for the cell c that holds p (the distance is 1-Lipschitz and
+    the clearance field exact at cell centres); inf off the map. O(1)."""
+    rows, cols = field.shape
+    if not (ox <= px < ox + cols * res and oy <= py < oy + rows * res):
+        return math.inf
+    c = min(int(math.floor((px - ox) / res)), cols - 1)
+    r = min(int(math.floor((py - oy) / res)), rows - 1)
+    return field[r, c] + math.hypot(px - (ox + (c + 0.5) * res), py - (oy + (r + 0.5) * res))
+
+
+@njit
+def _prune(sq, m, xlo, xhi, ylo, yhi, cap, out, near_ub, d2s):
     """The boxes among sq[:m] (rows x0, y0, x1, y1) that can be the nearest one, at a distance
     below ``cap``, to some point of the box [xlo, xhi] x [ylo, yhi]: their indices in
-    ``out[:count]``; returns count.
+    ``out[:count]``; returns count. ``d2s``: scratch, at least m long.
 
     Every point of the box lies within ``r`` (half its diagonal) of its centre c, so its nearest
     square is closer than ``u = min(cap, dist(c, the square nearest to c) + r)``; a square farther
-    than ``u`` from the whole box is never the minimum (nor below ``cap``). The margin ``tol``, far
-    above any rounding error (a computed squared distance is within 4 * 2^-53 of the exact one,
-    relatively), keeps every square whose computed distance could tie or win, so the minimum over
-    the kept squares is bit-identical to the minimum over all of them.
+    than ``u`` from the whole box is never the minimum (nor below ``cap``). ``near_ub``, when
+    finite, stands in for that distance: an upper bound of the distance from c to the nearest of
+    the squares or of anything else the caller's clearance counts and caps it with (the border:
+    ``field_upper``, O(1), where the squares are the map's own); inf: measured here, O(m). The
+    margin ``tol``, far above any rounding error (a computed squared distance is within
+    4 * 2^-53 of the exact one, relatively), keeps every square whose computed distance could
+    tie or win, so the minimum over the kept squares is bit-identical to the minimum over all of
+    them. The distances to the box are taken in a loop of their own with an unsigned index, so
+    that it vectorises (see ``nearest_boxes_group``).
     """
     cx = 0.5 * (xlo + xhi)
     cy = 0.5 * (ylo + yhi)
     r = 0.5 * math.hypot(xhi - xlo, yhi - ylo)
-    best2 = math.inf
-    for k in range(m):
-        dx = max(sq[k, 0] - cx, 0.0, cx - sq[k, 2])
-        dy = max(sq[k, 1] - cy, 0.0, cy - sq[k, 3])
-        d2 = dx * dx + dy * dy
-        if d2 < best2:
-            best2 = d2
+    near = near_ub
+    if not near < math.inf:
+        best2 = math.inf
+        for k in range(m):
+            dx = max(sq[k, 0] - cx, 0.0, cx - sq[k, 2])
+            dy = max(sq[k, 1] - cy, 0.0, cy - sq[k, 3])
+            d2 = dx * dx + dy * dy
+            if d2 < best2:
+                best2 = d2
+        near = math.sqrt(best2)
     tol = 1e-6 + 1e-9 * (abs(cx) + abs(cy) + r)
-    u = min(cap, math.sqrt(best2) + r) + tol
+    u = min(cap, near + r) + tol
     u2 = u * u
-    count = 0
-    for k in range(m):
+    for k in range(np.uint64(0), np.uint64(m)):
         dx = max(sq[k, 0] - xhi, 0.0, xlo - sq[k, 2])
         dy = max(sq[k, 1] - yhi, 0.0, ylo - sq[k, 3])
-        if dx * dx + dy * dy <= u2:
+        d2s[k] = dx * dx + dy * dy
+    count = 0
+    for k in range(m):
+        if d2s[k] <= u2:
             out[count] = k
             count += 1
     return count
 
 
 @inner
-def _min_box_d2_group(px, py, x0, y0, x1, y1, b2, k0, k1):
-    """``b2[i] = min(b2[i], squared distance from (px[i], py[i]) to the box)`` for i in k0..k1-1.
+def nearest_boxes_group(sq, m, xlo, xhi, ylo, yhi, cap, keep, near_ub, d2s, px, py, b2, k0, k1):
+    """``b2[i] = min(b2[i], squared distance from (px[i], py[i]) to the nearest box)`` for i in
+    k0..k1-1, over the boxes among ``sq[:m]`` that ``_prune`` keeps for the pose box
+    [xlo, xhi] x [ylo, yhi] (``keep``, ``d2s``: scratch, at least m long; ``near_ub`` as there).
 
-    Element-wise (no reduction across i), so the loop vectorises without reordering any float
-    operation; a minimum does not depend on the order it is taken in."""
-    for i in range(k0, k1):
-        dx = max(x0 - px[i], 0.0, px[i] - x1)
-        dy = max(y0 - py[i], 0.0, py[i] - y1)
-        d2 = dx * dx + dy * dy
-        b2[i] = d2 if d2 < b2[i] else b2[i]
-
-
-@inner
-def nearest_boxes_group(sq, m, xlo, xhi, ylo, yhi, cap, keep, px, py, b2, k0, k1):
-    """``_min_box_d2_group`` over the boxes among ``sq[:m]`` that ``_prune`` keeps for the pose
-    box [xlo, xhi] x [ylo, yhi] (``keep``: scratch indices, at least m long)."""
-    nk = _prune(sq, m, xlo, xhi, ylo, yhi, cap, keep)
+    Element-wise over i (no reduction across candidates), so the inner loop vectorises without
+    reordering any float operation; a minimum does not depend on the order it is taken in. The
+    index is unsigned (k0 >= 0): with a signed one numba wraps negative indices at every access,
+    and that select kept LLVM from vectorising the loop (3.5x slower per box and point)."""
+    nk = _prune(sq, m, xlo, xhi, ylo, yhi, cap, keep, near_ub, d2s)
     for kk in range(nk):
         k = keep[kk]
-        _min_box_d2_group(px, py, sq[k, 0], sq[k, 1], sq[k, 2], sq[k, 3], b2, k0, k1)
+        x0 = sq[k, 0]
+        y0 = sq[k, 1]
+        x1 = sq[k, 2]
+        y1 = sq[k, 3]
+        for i in range(np.uint64(k0), np.uint64(k1)):
+            dx = max(x0 - px[i], 0.0, px[i] - x1)
+            dy = max(y0 - py[i], 0.0, py[i] - y1)
+            d2 = dx * dx + dy * dy
+            b2[i] = d2 if d2 < b2[i] else b2[i]
 
 
 @njit

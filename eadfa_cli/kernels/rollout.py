@@ -44,6 +44,7 @@ from .clearance import (
     _prune,
     _rounding_slack,
     field_clearance,
+    field_upper,
     local_squares,
     nearby_dynamic,
     nearest_boxes_group,
@@ -151,7 +152,8 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
     - Pose j of every candidate is computed before pose j+1 of any, and each step is a loop over
       the candidates with no float reduction across them, so it compiles to SIMD code without
       reordering a float operation (``fastmath`` stays off). Candidates with the same w share
-      their headings, so cos/sin are taken once per (w, pose).
+      their headings, so cos/sin are taken once per (w, pose): the heading reached at pose j
+      turns the cover circles there and steps the robot to pose j+1.
     - Static squares: those any circle can see below its cap are gathered once per call
       (``local_squares``) and cut to those that can be nearest to a pose at all (``_prune`` on
       the square the whole call's circles lie in); at each pose j, ``_prune`` on a box around
@@ -232,10 +234,10 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
 
     # headings per w, steps per v; the rows of the smallest and largest step bound every pose
     th_w = np.full(nw, theta)
-    cos_w = np.empty(nw)
+    cos_w = np.empty(nw)  # of each w's heading before the pose's update (for the step)
     sin_w = np.empty(nw)
-    cos_h = np.empty(nw)  # of each w's heading at the pose (for the circles' offsets)
-    sin_h = np.empty(nw)
+    cos_h = np.full(nw, math.cos(theta))  # of each w's heading at the pose (offsets, next step)
+    sin_h = np.full(nw, math.sin(theta))
     step_v = np.empty(nv)
     for iv in range(nv):
         step_v[iv] = vs[iv] * dt
@@ -261,7 +263,8 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
             half = max(half, v_abs * dt * n * (1.0 + 1e-9) + 1e-9 + off_c[c] * (1.0 + 1e-9)
                        + 2.0 * _rounding_slack(n, abs(x) + abs(y) + off_c[c], s_abs))
         keep = np.empty(m, np.int64)
-        m = _prune(near, m, x - half, x + half, y - half, y + half, cap_max, keep)
+        m = _prune(near, m, x - half, x + half, y - half, y + half, cap_max, keep,
+                   field_upper(field, res, ox, oy, x, y), np.empty(m))
         for c in range(m):  # compact in place (keep is ascending)
             for e in range(4):
                 near[c, e] = near[keep[c], e]
@@ -291,9 +294,11 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
             min_q[c, i] = cap_c[c]
             min_b2d[c, i] = cap_c[c] * cap_c[c]
     cand = np.empty(max(m, 0), np.int64)
+    cand_d2 = np.empty(max(m, 0))
     box = np.empty((k_dyn, 4))  # the dynamic squares at the pose's time: x0, y0, x1, y1
     disc = np.empty((k_disc, 3))  # the discs at the pose's time: x, y, radius
     cand_dyn = np.empty(k_dyn, np.int64)
+    cand_dyn_d2 = np.empty(k_dyn)
     if want_traj:
         for i in range(nc):
             traj[i, 0, 0] = x
@@ -301,11 +306,14 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
             traj[i, 0, 2] = theta
     for j in range(1, n + 1):
         for iw in range(nw):
-            cos_w[iw] = math.cos(th_w[iw])
-            sin_w[iw] = math.sin(th_w[iw])
             if j <= n_w[iw]:
+                cos_w[iw] = cos_h[iw]  # the heading reached at the last pose
+                sin_w[iw] = sin_h[iw]
                 th_w[iw] += ws[iw] * dt
-            else:  # stopped: the pose stays where it was
+                if offset or j < n:  # needed for the offsets, or at the next pose
+                    cos_h[iw] = math.cos(th_w[iw])
+                    sin_h[iw] = math.sin(th_w[iw])
+            else:  # stopped: the pose stays where it was (and so do cos_h, sin_h)
                 cos_w[iw] = 0.0
                 sin_w[iw] = 0.0
         for iw in range(nw):
@@ -322,10 +330,6 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
                     traj[i, j, 0] = px[iw * nv + iv]
                     traj[i, j, 1] = py[iw * nv + iv]
                     traj[i, j, 2] = th_w[iw]
-        if offset:
-            for iw in range(nw):
-                cos_h[iw] = math.cos(th_w[iw])
-                sin_h[iw] = math.sin(th_w[iw])
         if use_dyn:
             t = j * dt if dyn_mode == 2 else 0.0
             for kk in range(k_dyn):
@@ -385,9 +389,12 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
                     if not last_pose and j > 1:
                         cap_s, cap_d = _group_minima(min_q[c], min_b2[c], min_b2d[c], k0, k1, r_c_bound[c], cap)
                     if use_list:
-                        nearest_boxes_group(near, m, xlo, xhi, ylo, yhi, cap_s, cand, pcx, pcy, bc, k0, k1)
+                        ub = field_upper(field, res, ox, oy, 0.5 * (xlo + xhi), 0.5 * (ylo + yhi))
+                        nearest_boxes_group(near, m, xlo, xhi, ylo, yhi, cap_s, cand, ub, cand_d2, pcx, pcy, bc,
+                                            k0, k1)
                     if use_dyn:
-                        nearest_boxes_group(box, k_dyn, xlo, xhi, ylo, yhi, cap_d, cand_dyn, pcx, pcy, bdc, k0, k1)
+                        nearest_boxes_group(box, k_dyn, xlo, xhi, ylo, yhi, cap_d, cand_dyn, math.inf, cand_dyn_d2,
+                                            pcx, pcy, bdc, k0, k1)
             for kk in range(k_disc):  # a disc: (centre distance - radius)^2, 0 inside
                 dcx = disc[kk, 0]
                 dcy = disc[kk, 1]
