@@ -17,7 +17,14 @@ from eadfa_cli.kernels.layouts import OBSTACLE_STATE
 from eadfa_cli.kernels.world import footprint_gaps, move
 from eadfa_cli.loading import load_scenario
 from eadfa_cli.local_planner import LocalPlanner
-from eadfa_cli.sim.recovery import RecoveryContext, RecoveryController, StillWatch, beside
+from eadfa_cli.sim.recovery import (
+    STILL_SPEED,
+    RecoveryContext,
+    RecoveryController,
+    StillWatch,
+    beside,
+    moving_within,
+)
 from eadfa_cli.types import Grid
 
 NONE = np.zeros(0, OBSTACLE_STATE)
@@ -100,6 +107,20 @@ def test_wait_only_beside_a_moving_square_and_for_its_duration():
     assert w.start(ctx_at(ctl, robot, (5.0, 5.0, 0.0, 0.0, 0.0), near, t=3.0))
     assert w.command(ctx_at(ctl, robot, (5.0, 5.0, 0.0, 0.0, 0.0), near, t=3.5)) == (0.0, 0.0)
     assert w.command(ctx_at(ctl, robot, (5.0, 5.0, 0.0, 0.0, 0.0), near, t=4.0)) is None
+
+
+def test_one_still_speed_for_the_clocks_the_wait_the_approach_and_the_stuck_event():
+    """A square creeping slower than STILL_SPEED stands still for every rule that asks: it pauses
+    no clock, no wait waits for it, it approaches nobody, and a robot beside it is beside a parked
+    obstacle; just above STILL_SPEED it moves for all of them."""
+    ctl, robot = setup()
+    for speed, moving in ((0.5 * STILL_SPEED, False), (2.0 * STILL_SPEED, True)):
+        sq = squares((6.2, 5.0, -speed, 0.0, 0.4))  # 0.8 m east of the robot's centre, coming at it
+        ctx = ctx_at(ctl, robot, (5.0, 5.0, 0.0, 0.0, 0.0), sq)
+        assert moving_within(sq, 5.0, 5.0, 2.0) is moving
+        assert behaviour("wait", duration=1.0, only_near=2.0).start(ctx) is moving
+        assert (ctx.approaching(3.0, 1.0) == 0) is moving
+        assert beside(0.5, 0.02, speed, 0.75) == ("moving obstacle" if moving else "parked obstacle")
 
 
 def test_replan_asks_the_run_for_a_replan():

@@ -29,13 +29,21 @@ import numpy as np
 
 #: a recovery's command in the run record: ``chosen`` of the step (-1 is braking)
 RECOVERY_CHOICE = -2
+#: m/s: a moving obstacle slower than this stands still (parked, or waiting to start): it pauses
+#: no clock, no wait waits for it, it approaches nobody, and a robot beside it is beside a parked one
+STILL_SPEED = 1e-4
+
+
+def is_moving(vx, vy):
+    """Whether an obstacle with velocity (vx, vy) moves (``STILL_SPEED``); works on arrays too."""
+    return vx * vx + vy * vy > STILL_SPEED * STILL_SPEED
 
 
 def beside(gap_static: float, gap_dynamic: float, dyn_speed: float, near: float) -> str:
     """What a robot standing still is beside: ``parked obstacle`` (a square that is not moving,
     within ``near`` m), ``moving obstacle``, ``wall``, else ``open space``."""
     if math.isfinite(gap_dynamic) and gap_dynamic < near and gap_dynamic <= gap_static + near:
-        return "parked obstacle" if dyn_speed < 1e-3 else "moving obstacle"
+        return "parked obstacle" if dyn_speed <= STILL_SPEED else "moving obstacle"
     if gap_static < near:
         return "wall"
     return "open space"
@@ -133,19 +141,24 @@ class StillWatch:
                 "gap_static": float(gap_static), "gap_dynamic": float(gap_dynamic)}
 
 
+def box_distances(dyn: np.ndarray, x: float, y: float) -> np.ndarray:
+    """Distance (m) from (x, y) to each obstacle's square (a disc's bounding square)."""
+    return np.hypot(np.maximum(np.abs(dyn["x"] - x) - dyn["half"], 0.0), np.maximum(np.abs(dyn["y"] - y) - dyn["half"], 0.0))
+
+
 def moving_within(dyn: np.ndarray, x: float, y: float, reach: float) -> bool:
     """A moving square within ``reach`` m of (x, y) (box distance)."""
     if len(dyn) == 0:
         return False
-    d = np.hypot(np.maximum(np.abs(dyn["x"] - x) - dyn["half"], 0.0), np.maximum(np.abs(dyn["y"] - y) - dyn["half"], 0.0))
-    return bool(np.any((d < reach) & (dyn["vx"] ** 2 + dyn["vy"] ** 2 > 1e-12)))
+    d = box_distances(dyn, x, y)
+    return bool(np.any((d < reach) & is_moving(dyn["vx"], dyn["vy"])))
 
 
 def nearest_speed(dyn: np.ndarray, x: float, y: float) -> float:
     """Speed (m/s) of the square whose box is nearest (x, y); inf when there is none."""
     if len(dyn) == 0:
         return math.inf
-    d = np.hypot(np.maximum(np.abs(dyn["x"] - x) - dyn["half"], 0.0), np.maximum(np.abs(dyn["y"] - y) - dyn["half"], 0.0))
+    d = box_distances(dyn, x, y)
     k = int(np.argmin(d))
     return float(math.hypot(dyn["vx"][k], dyn["vy"][k]))
 
@@ -170,13 +183,17 @@ class RecoveryContext:
         the direction nearest the local goal's bearing."""
         return self.controller.free_heading(self, look, n)
 
+    def moving_near(self, within: float) -> bool:
+        """A moving obstacle within ``within`` m of the robot (box distance)."""
+        return moving_within(self.dyn, self.state[0], self.state[1], within)
+
     def approaching(self, horizon: float = 3.0, within: float = 1.0) -> int:
         """Index of the moving square that, moving on at its velocity, comes within ``within`` m
         of the robot standing here in the next ``horizon`` s and is closing in (-1: none)."""
         x, y = self.state[0], self.state[1]
         best, best_k = math.inf, -1
         for k, o in enumerate(self.dyn):
-            if o["vx"] ** 2 + o["vy"] ** 2 < 1e-8:
+            if not is_moving(o["vx"], o["vy"]):
                 continue
             rx, ry = x - o["x"], y - o["y"]
             if rx * o["vx"] + ry * o["vy"] <= 0:  # moving away

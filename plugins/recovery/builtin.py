@@ -92,12 +92,8 @@ class Wait(Recovery):
 
     def start(self, ctx) -> bool:
         near = self.params.only_near
-        if near > 0:
-            x, y = ctx.state[0], ctx.state[1]
-            moving = [o for o in ctx.dyn if o["vx"] ** 2 + o["vy"] ** 2 > 1e-8
-                      and math.hypot(max(abs(x - o["x"]) - o["half"], 0.0), max(abs(y - o["y"]) - o["half"], 0.0)) < near]
-            if not moving:
-                return False
+        if near > 0 and not ctx.moving_near(near):
+            return False
         self.t0 = ctx.t
         return True
 
