@@ -5,6 +5,9 @@
 occupied, so the map border is a wall at distance ``min(x-ox, X1-x, y-oy, Y1-y)``. ``field`` is
 the clearance field (``maps.clearance_field``). Coordinates, distances and thresholds are in
 metres; boxes are (x0, y0) - (x1, y1), x0 <= x1, y0 <= y1.
+
+The small helpers the path stages call write ``min``/``max`` out as conditionals, Python's own to
+the bit (``kernels/stages.py`` says why: each builtin compiles anew per signature and caller).
 """
 
 import math
@@ -14,9 +17,15 @@ from ._jit import inner, njit
 
 @inner
 def point_box_dist(px, py, x0, y0, x1, y1):
-    """Distance from point p to the closed box (0 inside)."""
-    dx = max(x0 - px, 0.0, px - x1)
-    dy = max(y0 - py, 0.0, py - y1)
+    """Distance from point p to the closed box (0 inside): ``hypot(max(x0 - px, 0, px - x1), ...)``."""
+    dx = x0 - px
+    dx = 0.0 if 0.0 > dx else dx
+    e = px - x1
+    dx = e if e > dx else dx
+    dy = y0 - py
+    dy = 0.0 if 0.0 > dy else dy
+    e = py - y1
+    dy = e if e > dy else dy
     return math.sqrt(dx * dx + dy * dy)
 
 
@@ -29,7 +38,8 @@ def point_segment_dist(px, py, ax, ay, bx, by):
     t = 0.0
     if den > 0.0:
         t = ((px - ax) * vx + (py - ay) * vy) / den
-        t = min(1.0, max(0.0, t))
+        t = t if t > 0.0 else 0.0  # min(1.0, max(0.0, t))
+        t = t if t < 1.0 else 1.0
     qx = ax + t * vx - px
     qy = ay + t * vy - py
     return math.sqrt(qx * qx + qy * qy)
@@ -74,19 +84,31 @@ def segment_box_dist(ax, ay, bx, by, x0, y0, x1, y1):
     """Distance between segment a-b and a box: 0 if they meet, else a vertex-to-edge minimum."""
     if segment_hits_box(ax, ay, bx, by, x0, y0, x1, y1):
         return 0.0
-    d = min(point_box_dist(ax, ay, x0, y0, x1, y1), point_box_dist(bx, by, x0, y0, x1, y1))
-    d = min(d, point_segment_dist(x0, y0, ax, ay, bx, by))
-    d = min(d, point_segment_dist(x1, y0, ax, ay, bx, by))
-    d = min(d, point_segment_dist(x0, y1, ax, ay, bx, by))
-    d = min(d, point_segment_dist(x1, y1, ax, ay, bx, by))
-    return d
+    d = point_box_dist(ax, ay, x0, y0, x1, y1)
+    e = point_box_dist(bx, by, x0, y0, x1, y1)
+    d = e if e < d else d
+    e = point_segment_dist(x0, y0, ax, ay, bx, by)
+    d = e if e < d else d
+    e = point_segment_dist(x1, y0, ax, ay, bx, by)
+    d = e if e < d else d
+    e = point_segment_dist(x0, y1, ax, ay, bx, by)
+    d = e if e < d else d
+    e = point_segment_dist(x1, y1, ax, ay, bx, by)
+    return e if e < d else d
 
 
 @njit
 def border_dist(px, py, ox, oy, width, height):
-    """Distance from a point to the outside of the map rectangle (0 when outside)."""
-    d = min(px - ox, ox + width - px, py - oy, oy + height - py)
-    return max(d, 0.0)
+    """Distance from a point to the outside of the map rectangle (0 when outside):
+    ``max(min(px - ox, ox + width - px, py - oy, oy + height - py), 0.0)``."""
+    d = px - ox
+    e = ox + width - px
+    d = e if e < d else d
+    e = py - oy
+    d = e if e < d else d
+    e = oy + height - py
+    d = e if e < d else d
+    return 0.0 if 0.0 > d else d
 
 
 @njit

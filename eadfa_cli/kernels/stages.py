@@ -12,7 +12,12 @@ these shortcuts never change an answer: docs/design/global-path-kernels.md. ``te
 checks them against geometry.py and the former Python loops.
 
 Helpers are compiled without numba's runtime (``_jit.helper``), so the arrays they are passed are
-not reference-counted on every call; they allocate nothing."""
+not reference-counted on every call; they allocate nothing.
+
+``min``, ``max`` and ``int`` are written out as conditionals (``b if b < a else a`` is Python's
+``min(a, b)`` to the bit, NaN included) and ``math.floor`` is already an integer: numba compiles
+each of those builtins anew for every signature and every set of compile flags its callers have,
+about 0.4 s of a cold ``eadfa plan``'s compile."""
 
 import math
 
@@ -23,12 +28,33 @@ from .geometry import border_dist, segment_box_dist
 
 
 @helper
+def _excess(p, lo, hi):
+    """How far p lies outside [lo, hi] (0 inside): ``max(lo - p, 0.0, p - hi)``."""
+    e = lo - p
+    e = 0.0 if 0.0 > e else e
+    f = p - hi
+    return f if f > e else e
+
+
+@helper
+def _around(row, col, rows, cols):
+    """The index ranges [r0, r1) x [c0, c1) of the 3 x 3 cells around (col, row), clipped to
+    the grid."""
+    r0 = row - 1 if row - 1 > 0 else 0
+    r1 = row + 2 if row + 2 < rows else rows
+    c0 = col - 1 if col - 1 > 0 else 0
+    c1 = col + 2 if col + 2 < cols else cols
+    return r0, r1, c0, c1
+
+
+@helper
 def _bound_samples(res, ax, ay, bx, by):
     """(n, half) of ``geometry.segment_clear``'s lower-bound pass: samples at t = k / n, k = 0..n,
     at most res / 2 apart; ``half`` is half their spacing (m)."""
     length = math.hypot(bx - ax, by - ay)
     step = 0.5 * res
-    n = max(1, int(math.ceil(length / step)))
+    n = math.ceil(length / step)
+    n = n if n > 1 else 1
     return n, 0.5 * length / n
 
 
@@ -40,8 +66,8 @@ def _bound_at(field, res, ox, oy, ax, ay, bx, by, n, half, k):
     t = k / n
     px = ax + t * (bx - ax)
     py = ay + t * (by - ay)
-    c = int(math.floor((px - ox) / res))
-    r = int(math.floor((py - oy) / res))
+    c = math.floor((px - ox) / res)
+    r = math.floor((py - oy) / res)
     if c < 0 or r < 0 or c >= cols or r >= rows:
         return math.nan
     return field[r, c] - math.hypot(px - (ox + (c + 0.5) * res), py - (oy + (r + 0.5) * res)) - half
@@ -52,7 +78,9 @@ def _bound_fails_near(field, res, ox, oy, ax, ay, bx, by, d_th, t_hint):
     """True when the pass's sample nearest to segment parameter ``t_hint`` (0..1) lies inside the
     grid with a bound below d_th - tol, which proves a-b not clear; False proves nothing."""
     n, half = _bound_samples(res, ax, ay, bx, by)
-    k = min(max(int(math.floor(t_hint * n + 0.5)), 0), n)
+    k = math.floor(t_hint * n + 0.5)
+    k = k if k > 0 else 0
+    k = n if n < k else k
     return _bound_at(field, res, ox, oy, ax, ay, bx, by, n, half, k) < d_th - 1e-9  # NaN: False
 
 
@@ -148,10 +176,12 @@ def _band_scan(occ, res, ox, oy, ax, ay, bx, by, d_accept, witness, normal_x, no
     else:
         au, av, bu, bv, ou, ov = ax, ay, bx, by, ox, oy
         nu, nv = cols, rows
-    umin = min(au, bu)
-    umax = max(au, bu)
-    i0 = max(0, int(math.floor((umin - cap - ou) * inv_res)))
-    i1 = min(nu - 1, int(math.floor((umax + cap - ou) * inv_res)))
+    umin = bu if bu < au else au
+    umax = bu if bu > au else au
+    i0 = math.floor((umin - cap - ou) * inv_res)
+    i0 = i0 if i0 > 0 else 0
+    i1 = math.floor((umax + cap - ou) * inv_res)
+    i1 = i1 if i1 < nu - 1 else nu - 1
     du = bu - au
     slope = 0.0 if du == 0.0 else (bv - av) / du
     # the normal in the (u, v) frame, up to its sign
@@ -164,14 +194,18 @@ def _band_scan(occ, res, ox, oy, ax, ay, bx, by, d_accept, witness, normal_x, no
     line_step_u = normal_u * res
     line_step_v = normal_v * res
     for i in range(i0, i1 + 1):
-        u_lo = max(ou + i * res - cap, umin)
-        u_hi = min(ou + (i + 1) * res + cap, umax)
+        u_lo = ou + i * res - cap
+        u_lo = umin if umin > u_lo else u_lo
+        u_hi = ou + (i + 1) * res + cap
+        u_hi = umax if umax < u_hi else u_hi
         if u_lo > u_hi:
             continue
         va = av + (u_lo - au) * slope
         vb = av + (u_hi - au) * slope
-        j0 = max(0, int(math.floor((min(va, vb) - cap - ov) * inv_res)))
-        j1 = min(nv - 1, int(math.floor((max(va, vb) + cap - ov) * inv_res)))
+        j0 = math.floor(((vb if vb < va else va) - cap - ov) * inv_res)
+        j0 = j0 if j0 > 0 else 0
+        j1 = math.floor(((vb if vb > va else va) + cap - ov) * inv_res)
+        j1 = j1 if j1 < nv - 1 else nv - 1
         line_offset_i = line_offset0 + line_step_u * i
         for j in range(j0, j1 + 1):
             blocked = occ[i, j] != 0 if transposed else occ[j, i] != 0
@@ -198,7 +232,9 @@ def _witness_dist(ax, ay, bx, by, witness_col, witness_row, res, ox, oy):
 @helper
 def _point_segment_dist_sq(cx, cy, ax, ay, vx, vy, inv_len_sq):
     """Squared distance from (cx, cy) to segment a-(a+v); inv_len_sq = 1 / |v|^2."""
-    t = min(1.0, max(0.0, ((cx - ax) * vx + (cy - ay) * vy) * inv_len_sq))
+    t = ((cx - ax) * vx + (cy - ay) * vy) * inv_len_sq
+    t = t if t > 0.0 else 0.0  # min(1.0, max(0.0, t))
+    t = t if t < 1.0 else 1.0
     qx = ax + t * vx - cx
     qy = ay + t * vy - cy
     return qx * qx + qy * qy
@@ -220,25 +256,34 @@ def _near_box(ax, ay, bx, by, c0, r0, c1, r1, res, ox, oy, radius):
     radius_sq = radius * radius
     vx = bx - ax
     vy = by - ay
-    dx = max(x0 - ax, 0.0, ax - x1)
-    dy = max(y0 - ay, 0.0, ay - y1)
+    dx = _excess(ax, x0, x1)
+    dy = _excess(ay, y0, y1)
     if dx * dx + dy * dy < radius_sq:
         return True
-    dx = max(x0 - bx, 0.0, bx - x1)
-    dy = max(y0 - by, 0.0, by - y1)
+    dx = _excess(bx, x0, x1)
+    dy = _excess(by, y0, y1)
     if dx * dx + dy * dy < radius_sq:
         return True
+    x_lo = bx if bx < ax else ax
+    x_hi = bx if bx > ax else ax
+    y_lo = by if by < ay else ay
+    y_hi = by if by > ay else ay
     # beyond radius of the segment's bounding box: not near
-    if (min(ax, bx) - radius > x1 or max(ax, bx) + radius < x0
-            or min(ay, by) - radius > y1 or max(ay, by) + radius < y0):
+    if x_lo - radius > x1 or x_hi + radius < x0 or y_lo - radius > y1 or y_hi + radius < y0:
         return False
     side00 = vx * (y0 - ay) - vy * (x0 - ax)
     side10 = vx * (y0 - ay) - vy * (x1 - ax)
     side01 = vx * (y1 - ay) - vy * (x0 - ax)
     side11 = vx * (y1 - ay) - vy * (x1 - ax)
-    if (min(ax, bx) <= x1 and max(ax, bx) >= x0 and min(ay, by) <= y1 and max(ay, by) >= y0
-            and not (min(min(side00, side10), min(side01, side11)) > 0.0
-                     or max(max(side00, side10), max(side01, side11)) < 0.0)):
+    # the least and the greatest side of the four corners (min(min(s00, s10), min(s01, s11)), ...)
+    a = side10 if side10 < side00 else side00
+    b = side11 if side11 < side01 else side01
+    side_lo = b if b < a else a
+    a = side10 if side10 > side00 else side00
+    b = side11 if side11 > side01 else side01
+    side_hi = b if b > a else a
+    if (x_lo <= x1 and x_hi >= x0 and y_lo <= y1 and y_hi >= y0
+            and not (side_lo > 0.0 or side_hi < 0.0)):
         return True  # they meet
     len_sq = vx * vx + vy * vy
     if not len_sq > 0.0:
@@ -307,8 +352,9 @@ def _clear_near_corner(occ, field, res, ox, oy, ax, ay, bx, by, d_th, witness, c
             return False
     if corner_col >= 0:
         rows, cols = occ.shape
-        for r in range(max(corner_row - 1, 0), min(corner_row + 2, rows)):
-            for c in range(max(corner_col - 1, 0), min(corner_col + 2, cols)):
+        r0, r1, c0, c1 = _around(corner_row, corner_col, rows, cols)
+        for r in range(r0, r1):
+            for c in range(c0, c1):
                 if (occ[r, c] != 0
                         and abs(normal_x * (ox + (c + 0.5) * res - ax)
                                 + normal_y * (oy + (r + 0.5) * res - ay)) < reach
@@ -346,7 +392,7 @@ def _last_candidate(step, length):
     """The largest k with k * step < length - 1e-12 (the candidate loop's own test); -1 if none."""
     if not 0.0 < length - 1e-12:
         return -1
-    k = int(math.floor((length - 1e-12) / step))
+    k = math.floor((length - 1e-12) / step)
     while k > 0 and not k * step < length - 1e-12:
         k -= 1
     while (k + 1) * step < length - 1e-12:
@@ -361,10 +407,11 @@ def _all_candidates_fail(occ, res, ox, oy, px, py, qx, qy, nx, ny, lx, ly, radiu
     along its row or column. Then every candidate is within radius of that box (convexity: the
     design note) and none is clear. False proves nothing."""
     rows, cols = occ.shape
-    q_col = int(math.floor((qx - ox) / res))
-    q_row = int(math.floor((qy - oy) / res))
-    for r in range(max(q_row - 1, 0), min(q_row + 2, rows)):
-        for c in range(max(q_col - 1, 0), min(q_col + 2, cols)):
+    q_col = math.floor((qx - ox) / res)
+    q_row = math.floor((qy - oy) / res)
+    r0, r1, c0, c1 = _around(q_row, q_col, rows, cols)
+    for r in range(r0, r1):
+        for c in range(c0, c1):
             if occ[r, c] == 0 or not _near_cell(px, py, lx, ly, c, r, res, ox, oy, radius):
                 continue
             if _near_cell(px, py, nx, ny, c, r, res, ox, oy, radius):
@@ -395,8 +442,8 @@ def _first_clear_candidate(occ, field, res, ox, oy, px, py, qx, qy, nx, ny, step
     if radius > 0.0 and _all_candidates_fail(occ, res, ox, oy, px, py, qx, qy, nx, ny,
                                              nx + last_k * step * ux, ny + last_k * step * uy, radius):
         return -1
-    q_col = int(math.floor((qx - ox) / res))
-    q_row = int(math.floor((qy - oy) / res))
+    q_col = math.floor((qx - ox) / res)
+    q_row = math.floor((qy - oy) / res)
     k = 0
     while k <= last_k:
         cx = nx + k * step * ux
@@ -454,7 +501,9 @@ def redundant_deletion(occ, field, res, ox, oy, pts, d_th):
     out = np.empty((n, 2), np.float64)
     out[0, 0] = pts[0, 0]
     out[0, 1] = pts[0, 1]
-    witness = np.full(2, -1, np.int64)
+    witness = np.empty(2, np.int64)  # (col, row) of the last blocked square found, none yet
+    witness[0] = -1
+    witness[1] = -1
     n_kept = 1
     ax = pts[0, 0]
     ay = pts[0, 1]
@@ -465,8 +514,8 @@ def redundant_deletion(occ, field, res, ox, oy, pts, d_th):
         if cross == 0.0:
             continue
         # a shortcut past corner B usually fails on a square next to B
-        corner_col = int(math.floor((pts[i, 0] - ox) / res))
-        corner_row = int(math.floor((pts[i, 1] - oy) / res))
+        corner_col = math.floor((pts[i, 0] - ox) / res)
+        corner_row = math.floor((pts[i, 1] - oy) / res)
         if _clear_near_corner(occ, field, res, ox, oy, ax, ay, cx, cy, d_th, witness, corner_col, corner_row):
             continue
         ax = pts[i, 0]
@@ -491,7 +540,9 @@ def relax(occ, field, res, ox, oy, pts, step, d_th, reverse):
     if n <= 2:
         return pts.copy()  # no interior point (reversing twice changes nothing)
     out = np.empty((n, 2), np.float64)
-    witness = np.full(2, -1, np.int64)
+    witness = np.empty(2, np.int64)  # (col, row) of the last blocked square found, none yet
+    witness[0] = -1
+    witness[1] = -1
     first = n - 1 if reverse else 0
     direction = -1 if reverse else 1  # walk direction in pts and in out
     px = pts[first, 0]
@@ -551,8 +602,9 @@ def path_shape(pts, field, res, ox, oy):
     for k in range(n):
         x = pts[k, 0]
         y = pts[k, 1]
-        c = int(math.floor((x - ox) / res))
-        r = int(math.floor((y - oy) / res))
+        c = math.floor((x - ox) / res)
+        r = math.floor((y - oy) / res)
         if 0 <= c < cols and 0 <= r < rows:
-            cap = min(cap, field[r, c] + math.hypot(x - (ox + (c + 0.5) * res), y - (oy + (r + 0.5) * res)))
+            bound = field[r, c] + math.hypot(x - (ox + (c + 0.5) * res), y - (oy + (r + 0.5) * res))
+            cap = bound if bound < cap else cap
     return turning, cap
