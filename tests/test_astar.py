@@ -9,7 +9,21 @@ import pytest
 import reference as ref
 from conftest import random_occ
 
+from eadfa_cli.kernels import stages
+from eadfa_cli.kernels._jit import njit
 from eadfa_cli.kernels.astar import astar_grid
+
+
+# the stages' helpers have no Python entry point (it would cost every cold `eadfa plan` its
+# compile): a test reaches them through a kernel of its own
+@njit
+def first_clear_candidate(occ, field, res, ox, oy, px, py, qx, qy, nx, ny, step, d_th, witness):
+    return stages._first_clear_candidate(occ, field, res, ox, oy, px, py, qx, qy, nx, ny, step, d_th, witness)
+
+
+@njit
+def near_box(ax, ay, bx, by, c0, r0, c1, r1, res, ox, oy, radius):
+    return stages._near_box(ax, ay, bx, by, c0, r0, c1, r1, res, ox, oy, radius)
 
 
 def free_pair(rng, occ):
@@ -302,8 +316,8 @@ def test_stage_visibility_tests_equal_geometry(seed):
         assert bool(stages._clear_with_witness(occ, field, res, ox, oy, ax, ay, bx, by, d_th, witness)) == want
         step = float(rng.choice([0.1, 0.05, 0.3])) * res
         want = int(geometry.first_clear_candidate(occ, field, res, ox, oy, ax, ay, qx, qy, bx, by, step, d_th))
-        assert int(stages._first_clear_candidate(occ, field, res, ox, oy, ax, ay, qx, qy, bx, by, step, d_th,
-                                                 witness)) == want
+        assert int(first_clear_candidate(occ, field, res, ox, oy, ax, ay, qx, qy, bx, by, step, d_th,
+                                         witness)) == want
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -311,7 +325,7 @@ def test_witness_box_test_agrees_with_the_exact_distance(seed):
     # stages._near_box (squared distances, separating axes) decides "segment within radius of a box"
     # for the witness shortcuts; it must agree with geometry.segment_box_dist < radius except within
     # rounding of radius, and never hold for radius <= 0
-    from eadfa_cli.kernels import geometry, stages
+    from eadfa_cli.kernels import geometry
 
     rng = np.random.default_rng(700 + seed)
     res, ox, oy = float(rng.choice([1.0, 0.05])), float(rng.uniform(-50, 50)), float(rng.uniform(-50, 50))
@@ -325,7 +339,7 @@ def test_witness_box_test_agrees_with_the_exact_distance(seed):
         d = geometry.segment_box_dist(ax, ay, bx, by, ox + c0 * res, oy + r0 * res,
                                       ox + (c1 + 1) * res, oy + (r1 + 1) * res)
         radius = float(rng.choice([d, d * (1 + 1e-3), d * (1 - 1e-3), rng.uniform(-0.1, 3) * res]))
-        got = bool(stages._near_box(ax, ay, bx, by, c0, r0, c1, r1, res, ox, oy, radius))
+        got = bool(near_box(ax, ay, bx, by, c0, r0, c1, r1, res, ox, oy, radius))
         if radius <= 0.0:
             assert not got
         elif abs(d - radius) > 1e-9 * (1 + abs(ox) + abs(oy) + 40 * res):

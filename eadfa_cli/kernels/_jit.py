@@ -77,11 +77,6 @@ def helper(fn):
     visibility tests take 0.1 us each. Same machine arithmetic otherwise.
 
     Only kernels call it: it gets no Python entry point (``no_cpython_wrapper``, no C callback),
-    whose argument unboxing was a tenth of the stages' compile time. ``tested_helper`` keeps the
-    entry point for a helper a test calls from Python."""
+    whose argument unboxing was a tenth of the stages' compile time. A test reaches one through a
+    kernel of its own."""
     return _jit(fn, _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
-
-
-def tested_helper(fn):
-    """``helper`` with its Python entry point (a test calls it directly)."""
-    return _jit(fn, _nrt=False)

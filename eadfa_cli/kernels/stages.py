@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from ._jit import helper, njit, tested_helper
+from ._jit import helper, njit
 from .geometry import border_dist, segment_box_dist
 
 
@@ -240,7 +240,7 @@ def _point_segment_dist_sq(cx, cy, ax, ay, vx, vy, inv_len_sq):
     return qx * qx + qy * qy
 
 
-@tested_helper
+@helper
 def _near_box(ax, ay, bx, by, c0, r0, c1, r1, res, ox, oy, radius):
     """Segment a-b within ``radius`` (m) of the box of cells c0..c1 x r0..r1 (inclusive):
     ``segment_box_dist(...) < radius`` up to rounding, and False for radius <= 0. Squared distances
@@ -423,7 +423,7 @@ def _all_candidates_fail(occ, res, ox, oy, px, py, qx, qy, nx, ny, lx, ly, radiu
     return False
 
 
-@tested_helper
+@helper
 def _first_clear_candidate(occ, field, res, ox, oy, px, py, qx, qy, nx, ny, step, d_th, witness):
     """``geometry.first_clear_candidate`` (the same index k, or -1): each test through
     ``_clear_near_corner``, and a run of candidates that one witness square shows blocked is skipped
