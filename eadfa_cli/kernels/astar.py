@@ -178,7 +178,7 @@ def _search(state, g, pos, heap, bits_f, bits_u, lowest_bit, width, goal_row, go
             state[neighbour] = np.uint8(4 | (move << 3))
             dx_goal = abs(col + move_dc[move] - goal_col)
             dy_goal = abs(row + move_dr[move] - goal_row)
-            h = sqrt2 * min(dx_goal, dy_goal) + abs(dx_goal - dy_goal)
+            h = sqrt2 * (dy_goal if dy_goal < dx_goal else dx_goal) + abs(dx_goal - dy_goal)  # octile
             bits_f[0] = g_new + h
             k1 = bits_u[0]
             bits_f[0] = h
@@ -244,7 +244,7 @@ def _astar_packed(occ, start, goal, state, g, pos, heap, bits_f, bits_u, lowest_
     state[start_cell] |= 4
     dx = abs(start_col - goal_col)
     dy = abs(start_row - goal_row)
-    h0 = sqrt2 * min(dx, dy) + abs(dx - dy)
+    h0 = sqrt2 * (dy if dy < dx else dx) + abs(dx - dy)  # octile: sqrt2 * min(dx, dy) + |dx - dy|
     bits_f[0] = h0
     heap[0] = bits_u[0]
     heap[1] = (bits_u[0] & ~idx_mask) | np.uint64(start_cell)
@@ -304,7 +304,7 @@ def _astar_general(occ, start, goal, cost):
     start_col = start % cols
     dx = abs(start_col - goal_col)
     dy = abs(start_row - goal_row)
-    h0 = sqrt2 * min(dx, dy) + abs(dx - dy)
+    h0 = sqrt2 * (dy if dy < dx else dx) + abs(dx - dy)  # octile: sqrt2 * min(dx, dy) + |dx - dy|
     heap_f[0] = h0
     heap_h[0] = h0
     heap_node[0] = start
@@ -373,7 +373,7 @@ def _astar_general(occ, start, goal, cost):
                 parent[neighbour] = node
                 dx_goal = abs(nb_col - goal_col)
                 dy_goal = abs(nb_row - goal_row)
-                h = sqrt2 * min(dx_goal, dy_goal) + abs(dx_goal - dy_goal)
+                h = sqrt2 * (dy_goal if dy_goal < dx_goal else dx_goal) + abs(dx_goal - dy_goal)  # octile
                 f = g_new + h
                 if size == capacity:
                     capacity *= 2

@@ -40,7 +40,8 @@ def square_distance_sq(blocked):
                 last_blocked[c] = r
             if last_blocked[c] >= 0 and last_blocked[c] - r < column_dist[r, c]:
                 column_dist[r, c] = last_blocked[c] - r
-            column_dist[r, c] = max(2 * column_dist[r, c] - 1, 0)  # final for row r: in half-cells
+            half = 2 * column_dist[r, c] - 1  # final for row r: in half-cells, at least 0
+            column_dist[r, c] = half if half > 0 else 0
     n_pos = 2 * cols + 1  # positions -1 .. 2 cols - 1, stored at index position + 1
     height = np.empty(n_pos, np.float64)  # the parabolas' heights (squared half-cells) by position
     apex = np.empty(n_pos, np.int64)  # the lower envelope: its parabolas' positions, left to right

@@ -6,8 +6,9 @@ occupied, so the map border is a wall at distance ``min(x-ox, X1-x, y-oy, Y1-y)`
 the clearance field (``maps.clearance_field``). Coordinates, distances and thresholds are in
 metres; boxes are (x0, y0) - (x1, y1), x0 <= x1, y0 <= y1.
 
-The small helpers the path stages call write ``min``/``max`` out as conditionals, Python's own to
-the bit (``kernels/stages.py`` says why: each builtin compiles anew per signature and caller).
+The functions a cold ``eadfa plan`` compiles write ``min``/``max`` out as conditionals, Python's
+own to the bit (``kernels/stages.py`` says why: each builtin compiles anew per signature and
+caller).
 """
 
 import math
@@ -120,8 +121,11 @@ def segment_clearance(occ, res, ox, oy, ax, ay, bx, by, cap, stop_below):
     Returns as soon as a distance below ``stop_below`` is found (pass -1 for the exact minimum).
     """
     rows, cols = occ.shape
-    best = min(cap, border_dist(ax, ay, ox, oy, cols * res, rows * res),
-               border_dist(bx, by, ox, oy, cols * res, rows * res))
+    best = cap  # min(cap, the border distances of a and b)
+    e = border_dist(ax, ay, ox, oy, cols * res, rows * res)
+    best = e if e < best else best
+    e = border_dist(bx, by, ox, oy, cols * res, rows * res)
+    best = e if e < best else best
     if best < stop_below:
         return best
     # local frame: u along the major axis, v across it
@@ -132,14 +136,18 @@ def segment_clearance(occ, res, ox, oy, ax, ay, bx, by, cap, stop_below):
     else:
         au, av, bu, bv, ou, ov = ax, ay, bx, by, ox, oy
         nu, nv = cols, rows
-    umin = min(au, bu)
-    umax = max(au, bu)
-    i0 = max(0, int(math.floor((umin - cap - ou) / res)))
-    i1 = min(nu - 1, int(math.floor((umax + cap - ou) / res)))
+    umin = bu if bu < au else au
+    umax = bu if bu > au else au
+    i0 = math.floor((umin - cap - ou) / res)
+    i0 = i0 if i0 > 0 else 0
+    i1 = math.floor((umax + cap - ou) / res)
+    i1 = i1 if i1 < nu - 1 else nu - 1
     du = bu - au
     for i in range(i0, i1 + 1):
-        s0 = max(ou + i * res - cap, umin)
-        s1 = min(ou + (i + 1) * res + cap, umax)
+        s0 = ou + i * res - cap
+        s0 = umin if umin > s0 else s0
+        s1 = ou + (i + 1) * res + cap
+        s1 = umax if umax < s1 else s1
         if s0 > s1:
             continue
         if du == 0.0:
@@ -148,10 +156,12 @@ def segment_clearance(occ, res, ox, oy, ax, ay, bx, by, cap, stop_below):
         else:
             va = av + (s0 - au) / du * (bv - av)
             vb = av + (s1 - au) / du * (bv - av)
-        vlo = min(va, vb) - cap
-        vhi = max(va, vb) + cap
-        j0 = max(0, int(math.floor((vlo - ov) / res)))
-        j1 = min(nv - 1, int(math.floor((vhi - ov) / res)))
+        vlo = (vb if vb < va else va) - cap
+        vhi = (vb if vb > va else va) + cap
+        j0 = math.floor((vlo - ov) / res)
+        j0 = j0 if j0 > 0 else 0
+        j1 = math.floor((vhi - ov) / res)
+        j1 = j1 if j1 < nv - 1 else nv - 1
         for j in range(j0, j1 + 1):
             if transposed:
                 blocked = occ[i, j] != 0
@@ -189,15 +199,16 @@ def segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th):
     rows, cols = occ.shape
     length = math.hypot(bx - ax, by - ay)
     step = 0.5 * res
-    n = max(1, int(math.ceil(length / step)))
+    n = math.ceil(length / step)
+    n = n if n > 1 else 1
     half = 0.5 * length / n
     bound_holds = True
     for k in range(n + 1):
         t = k / n
         px = ax + t * (bx - ax)
         py = ay + t * (by - ay)
-        c = int(math.floor((px - ox) / res))
-        r = int(math.floor((py - oy) / res))
+        c = math.floor((px - ox) / res)
+        r = math.floor((py - oy) / res)
         if c < 0 or r < 0 or c >= cols or r >= rows:
             return False
         cx = ox + (c + 0.5) * res
