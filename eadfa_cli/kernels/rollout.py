@@ -109,22 +109,20 @@ def _circle_points(px, py, cos_h, sin_h, nv, nw, off_x, off_y, cx, cy):
         dx = off_x * cos_h[iw] - off_y * sin_h[iw]
         dy = off_x * sin_h[iw] + off_y * cos_h[iw]
         k0 = iw * nv
-        for k in range(k0, k0 + nv):
+        for k in range(np.uint64(k0), np.uint64(k0 + nv)):  # unsigned: it vectorises
             cx[k] = px[k] + dx
             cy[k] = py[k] + dy
 
 
 @inner
-def _group_minima(min_q, min_b2, min_b2d, k0, k1, r_floor, cap):
-    """The search radii (static, dynamic) for the candidates k0..k1-1: the largest of their least
-    clearances so far, at least ``r_floor`` (just above the contact distance, so a contact is
-    always seen) and at most ``cap``."""
+def _group_radius(min_q, min_b2, with_q, k0, k1, r_floor, cap):
+    """The search radius for the candidates k0..k1-1: the largest of their least clearances so far,
+    ``sqrt(min(min_q^2, min_b2))`` (``with_q``) or ``sqrt(min_b2)``, at least ``r_floor`` (just above
+    the contact distance, so a contact is always seen) and at most ``cap``."""
     s2 = 0.0
-    d2 = 0.0
     for k in range(k0, k1):
-        s2 = max(s2, min(min_q[k] * min_q[k], min_b2[k]))
-        d2 = max(d2, min_b2d[k])
-    return min(cap, max(r_floor, math.sqrt(s2) * (1.0 + 1e-12))), min(cap, max(r_floor, math.sqrt(d2) * (1.0 + 1e-12)))
+        s2 = max(s2, min(min_q[k] * min_q[k], min_b2[k]) if with_q else min_b2[k])
+    return min(cap, max(r_floor, math.sqrt(s2) * (1.0 + 1e-12)))
 
 
 @njit
@@ -320,7 +318,7 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
             cw = cos_w[iw]
             sw = sin_w[iw]
             k0 = iw * nv
-            for iv in range(nv):
+            for iv in range(np.uint64(0), np.uint64(nv)):  # unsigned: it vectorises
                 px[k0 + iv] += step_v[iv] * cw
                 py[k0 + iv] += step_v[iv] * sw
         if want_traj:
@@ -387,7 +385,11 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
                     cap_s = cap
                     cap_d = cap
                     if not last_pose and j > 1:
-                        cap_s, cap_d = _group_minima(min_q[c], min_b2[c], min_b2d[c], k0, k1, r_c_bound[c], cap)
+                        # (each only for the squares searched: the static ones, the moving ones)
+                        if use_list:
+                            cap_s = _group_radius(min_q[c], min_b2[c], True, k0, k1, r_c_bound[c], cap)
+                        if use_dyn:
+                            cap_d = _group_radius(min_b2d[c], min_b2d[c], False, k0, k1, r_c_bound[c], cap)
                     if use_list:
                         ub = field_upper(field, res, ox, oy, 0.5 * (xlo + xhi), 0.5 * (ylo + yhi))
                         nearest_boxes_group(near, m, xlo, xhi, ylo, yhi, cap_s, cand, ub, cand_d2, pcx, pcy, bc,
