@@ -82,7 +82,7 @@ def check_fit(grid: Grid, point, what: str, inscribed: float) -> None:
 
 def path_stats(points: np.ndarray, grid: Grid, field: np.ndarray, time_s: float) -> PathStats:
     from .kernels.geometry import path_min_clearance
-    from .kernels.stages import path_shape
+    from .kernels.path_stats import path_shape
 
     pts = np.ascontiguousarray(points, dtype=np.float64)
     seg = np.diff(pts, axis=0)

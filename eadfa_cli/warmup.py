@@ -75,7 +75,7 @@ def _clearance() -> None:
 
 
 def _path_shape() -> None:
-    from .kernels.stages import path_shape
+    from .kernels.path_stats import path_shape
 
     np, _, field = _map()
     path_shape(np.array([[0.5, 0.5], [1.5, 1.5]]), field, 1.0, 0.0, 0.0)
@@ -147,7 +147,7 @@ def _control_step() -> None:
 UNITS: dict[str, Unit] = {u.name: u for u in (
     Unit("astar", ("astar._astar_packed",), "astar", 2.0, _astar),
     Unit("clearance-field", ("field.square_distance_sq",), "field", 0.9, _field),
-    Unit("path-shape", ("stages.path_shape",), "path-shape", 0.3, _path_shape),
+    Unit("path-shape", ("path_stats.path_shape",), "path-shape", 0.3, _path_shape),
     Unit("redundant-deletion", ("stages.redundant_deletion",), "stages", 3.0, _redundant_deletion),
     Unit("relax", ("stages.relax",), "stages", 1.8, _relax),
     Unit("clearance", ("geometry.point_clearance", "geometry.path_min_clearance"), "geometry", 1.6, _clearance),

@@ -119,7 +119,7 @@ def py_path_shape(points, grid, field):
 
 @pytest.mark.parametrize("seed", range(4))
 def test_path_shape_kernel_equals_the_python_loops(seed):
-    from eadfa_cli.kernels.stages import path_shape
+    from eadfa_cli.kernels.path_stats import path_shape
 
     rng = np.random.default_rng(900 + seed)
     for _ in range(50):

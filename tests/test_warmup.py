@@ -73,7 +73,7 @@ LOAD_PROBE = """
 import json
 from eadfa_cli import warmup
 from eadfa_cli.kernels.field import square_distance_sq
-from eadfa_cli.kernels.stages import path_shape
+from eadfa_cli.kernels.path_stats import path_shape
 report = warmup.ensure({units!r}, jobs=2, load=False)
 print(json.dumps({{"report": report, "cold": warmup.cold({units!r}),
                    "loaded": [len(k.signatures) for k in (path_shape, square_distance_sq)]}}))

@@ -1,8 +1,7 @@
 """The paper's path-optimisation stages as whole-path kernels (SPEC §3.1-3.3).
 
-``redundant_deletion`` and ``relax`` are the loops of their plugins (``plugins/optimisers``) and
-``path_shape`` the loop of ``global_planner.path_stats``, with the same arithmetic in the same
-order: their results are bit-identical to those Python loops. ``pts`` is a C-contiguous float64
+``redundant_deletion`` and ``relax`` are the loops of their plugins (``plugins/optimisers``), with
+the same arithmetic in the same order: their results are bit-identical to those Python loops. ``pts`` is a C-contiguous float64
 (n, 2) array in world coordinates (m); ``occ, field, res, ox, oy`` are as in ``geometry.py``.
 
 Every visibility test gives exactly the answer of ``geometry.segment_clear`` (the candidate scan
@@ -576,35 +575,3 @@ def relax(occ, field, res, ox, oy, pts, step, d_th, reverse):
     out[last_out, 0] = pts[last, 0]
     out[last_out, 1] = pts[last, 1]
     return out[last_out:] if reverse else out[:last_out + 1]
-
-
-@njit
-def path_shape(pts, field, res, ox, oy):
-    """(turning, cap) for ``global_planner.path_stats``: the summed absolute heading change (rad)
-    between consecutive non-zero segments, and the least ``field[cell] + |p - centre|`` over the
-    points inside the grid (an upper bound of the path's clearance; inf if none). The same
-    arithmetic, in the same order, as the Python loops it replaces."""
-    n = pts.shape[0]
-    turning = 0.0
-    prev_heading = 0.0
-    have_heading = False
-    for k in range(n - 1):
-        dx = pts[k + 1, 0] - pts[k, 0]
-        dy = pts[k + 1, 1] - pts[k, 1]
-        if dx != 0.0 or dy != 0.0:
-            heading = math.atan2(dy, dx)
-            if have_heading:
-                turning += abs((heading - prev_heading + math.pi) % (2 * math.pi) - math.pi)
-            prev_heading = heading
-            have_heading = True
-    rows, cols = field.shape
-    cap = math.inf
-    for k in range(n):
-        x = pts[k, 0]
-        y = pts[k, 1]
-        c = math.floor((x - ox) / res)
-        r = math.floor((y - oy) / res)
-        if 0 <= c < cols and 0 <= r < rows:
-            bound = field[r, c] + math.hypot(x - (ox + (c + 0.5) * res), y - (oy + (r + 0.5) * res))
-            cap = bound if bound < cap else cap
-    return turning, cap

@@ -1,0 +1,39 @@
+"""The global path's shape statistics as one kernel (``global_planner.path_stats``): its turning
+and an upper bound of its clearance from the clearance field. Its own warm-up unit: it shares no
+helper with the path stages. Conventions as in ``geometry.py``."""
+
+import math
+
+from ._jit import njit
+
+
+@njit
+def path_shape(pts, field, res, ox, oy):
+    """(turning, cap) for ``global_planner.path_stats``: the summed absolute heading change (rad)
+    between consecutive non-zero segments, and the least ``field[cell] + |p - centre|`` over the
+    points inside the grid (an upper bound of the path's clearance; inf if none). The same
+    arithmetic, in the same order, as the Python loops it replaces."""
+    n = pts.shape[0]
+    turning = 0.0
+    prev_heading = 0.0
+    have_heading = False
+    for k in range(n - 1):
+        dx = pts[k + 1, 0] - pts[k, 0]
+        dy = pts[k + 1, 1] - pts[k, 1]
+        if dx != 0.0 or dy != 0.0:
+            heading = math.atan2(dy, dx)
+            if have_heading:
+                turning += abs((heading - prev_heading + math.pi) % (2 * math.pi) - math.pi)
+            prev_heading = heading
+            have_heading = True
+    rows, cols = field.shape
+    cap = math.inf
+    for k in range(n):
+        x = pts[k, 0]
+        y = pts[k, 1]
+        c = math.floor((x - ox) / res)
+        r = math.floor((y - oy) / res)
+        if 0 <= c < cols and 0 <= r < rows:
+            bound = field[r, c] + math.hypot(x - (ox + (c + 0.5) * res), y - (oy + (r + 0.5) * res))
+            cap = bound if bound < cap else cap
+    return turning, cap
