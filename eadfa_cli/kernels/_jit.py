@@ -41,9 +41,11 @@ def _stamp_with_all_kernels(disp):
     linked a helper from another file outlived a change to that helper (a kernel kept running the
     old helper until its own file changed). The stamp also holds the digest of every kernel file:
     a change to any of them recompiles them all, once. (``_cache_file._source_stamp`` is numba's
-    own attribute, compared with the stamp in the cache index on every load.)"""
-    cache_file = disp._cache._cache_file
-    cache_file._source_stamp = (cache_file._source_stamp, kernels_digest())
+    own attribute, compared with the stamp in the cache index on every load; a numba without it
+    keeps its own stamp, and ``tests/test_warmup.py`` then fails.)"""
+    cache_file = getattr(getattr(disp, "_cache", None), "_cache_file", None)
+    if cache_file is not None and hasattr(cache_file, "_source_stamp"):
+        cache_file._source_stamp = (cache_file._source_stamp, kernels_digest())
 
 
 def _jit(fn, **options):
