@@ -335,8 +335,7 @@ class RecoveryController:
                 px, py = x + c * d, y + si * d
                 if point_clearance(occ, res, ox, oy, px, py, need + 1e-9) < need:
                     break
-                if len(ctx.dyn) and float(np.min(np.hypot(np.maximum(np.abs(px - ctx.dyn["x"]) - ctx.dyn["half"], 0.0),
-                                                          np.maximum(np.abs(py - ctx.dyn["y"]) - ctx.dyn["half"], 0.0)))) < need:
+                if len(ctx.dyn) and float(np.min(box_distances(ctx.dyn, px, py))) < need:
                     break
                 free[k] = d
         bearing = math.atan2(ctx.goal[1] - y, ctx.goal[0] - x)
