@@ -192,12 +192,12 @@ def _pose_box(px, py, nv, iv_lo, iv_hi, slack_x, slack_y, w0, w1):
 def field_upper(field, res, ox, oy, px, py):
     """An upper bound of the distance from (px, py) to the nearest blocked square or the border:
     ``field[c] + |p - centre(c)|`` for the cell c that holds p (the distance is 1-Lipschitz and
-    the clearance field exact at cell centres); inf off the map. O(1)."""
+    the clearance field exact at cell centres); inf when that cell lies off the grid. O(1)."""
     rows, cols = field.shape
-    if not (ox <= px < ox + cols * res and oy <= py < oy + rows * res):
+    c = math.floor((px - ox) / res)
+    r = math.floor((py - oy) / res)
+    if not (0 <= c < cols and 0 <= r < rows):
         return math.inf
-    c = min(int(math.floor((px - ox) / res)), cols - 1)
-    r = min(int(math.floor((py - oy) / res)), rows - 1)
     return field[r, c] + math.hypot(px - (ox + (c + 0.5) * res), py - (oy + (r + 0.5) * res))
 
 

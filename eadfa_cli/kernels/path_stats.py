@@ -1,10 +1,11 @@
 """The global path's shape statistics as one kernel (``global_planner.path_stats``): its turning
-and an upper bound of its clearance from the clearance field. Its own warm-up unit: it shares no
-helper with the path stages. Conventions as in ``geometry.py``."""
+and an upper bound of its clearance from the clearance field (``clearance.field_upper``). Its
+own warm-up unit: it shares no helper with the path stages. Conventions as in ``geometry.py``."""
 
 import math
 
 from ._jit import njit
+from .clearance import field_upper
 
 
 @njit
@@ -26,14 +27,8 @@ def path_shape(pts, field, res, ox, oy):
                 turning += abs((heading - prev_heading + math.pi) % (2 * math.pi) - math.pi)
             prev_heading = heading
             have_heading = True
-    rows, cols = field.shape
     cap = math.inf
     for k in range(n):
-        x = pts[k, 0]
-        y = pts[k, 1]
-        c = math.floor((x - ox) / res)
-        r = math.floor((y - oy) / res)
-        if 0 <= c < cols and 0 <= r < rows:
-            bound = field[r, c] + math.hypot(x - (ox + (c + 0.5) * res), y - (oy + (r + 0.5) * res))
-            cap = bound if bound < cap else cap
+        bound = field_upper(field, res, ox, oy, pts[k, 0], pts[k, 1])  # inf off the grid
+        cap = bound if bound < cap else cap
     return turning, cap
