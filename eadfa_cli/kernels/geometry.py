@@ -13,20 +13,23 @@ caller).
 
 import math
 
-from ._jit import inner, njit
+from ._jit import helper, inner, njit
+
+
+@helper
+def axis_excess(p, lo, hi):
+    """How far p lies outside [lo, hi] (0 inside): ``max(lo - p, 0.0, p - hi)``."""
+    e = lo - p
+    e = 0.0 if 0.0 > e else e
+    f = p - hi
+    return f if f > e else e
 
 
 @inner
 def point_box_dist(px, py, x0, y0, x1, y1):
-    """Distance from point p to the closed box (0 inside): ``hypot(max(x0 - px, 0, px - x1), ...)``."""
-    dx = x0 - px
-    dx = 0.0 if 0.0 > dx else dx
-    e = px - x1
-    dx = e if e > dx else dx
-    dy = y0 - py
-    dy = 0.0 if 0.0 > dy else dy
-    e = py - y1
-    dy = e if e > dy else dy
+    """Distance from point p to the closed box (0 inside)."""
+    dx = axis_excess(px, x0, x1)
+    dy = axis_excess(py, y0, y1)
     return math.sqrt(dx * dx + dy * dy)
 
 

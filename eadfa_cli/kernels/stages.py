@@ -23,16 +23,7 @@ import math
 import numpy as np
 
 from ._jit import helper, njit
-from .geometry import border_dist, segment_box_dist
-
-
-@helper
-def _excess(p, lo, hi):
-    """How far p lies outside [lo, hi] (0 inside): ``max(lo - p, 0.0, p - hi)``."""
-    e = lo - p
-    e = 0.0 if 0.0 > e else e
-    f = p - hi
-    return f if f > e else e
+from .geometry import axis_excess, border_dist, segment_box_dist
 
 
 @helper
@@ -255,12 +246,12 @@ def _near_box(ax, ay, bx, by, c0, r0, c1, r1, res, ox, oy, radius):
     radius_sq = radius * radius
     vx = bx - ax
     vy = by - ay
-    dx = _excess(ax, x0, x1)
-    dy = _excess(ay, y0, y1)
+    dx = axis_excess(ax, x0, x1)
+    dy = axis_excess(ay, y0, y1)
     if dx * dx + dy * dy < radius_sq:
         return True
-    dx = _excess(bx, x0, x1)
-    dy = _excess(by, y0, y1)
+    dx = axis_excess(bx, x0, x1)
+    dy = axis_excess(by, y0, y1)
     if dx * dx + dy * dy < radius_sq:
         return True
     x_lo = bx if bx < ax else ax
