@@ -66,12 +66,18 @@ def run(quick: bool, out: dict) -> list[Table]:
 
         for name, cmd in cmds.items():
             _time(cmd, warm)  # warm-up: fills the warm cache, page cache, .pyc
+            # warm and cold runs alternate, so that both meet the machine in the same state (a
+            # shared host runs 1.5x slower for minutes at a time)
+            ts: dict[str, list[float]] = {"warm": [], "cold": []}
+            for i in range(max(runs, cold_runs)):
+                if i < runs:
+                    ts["warm"].append(_time(cmd, warm))
+                if i < cold_runs and name not in REFERENCES:
+                    ts["cold"].append(_time(cmd, cold_dir()))
             for cache in ("warm", "cold"):
-                if cache == "cold" and name in REFERENCES:
+                if not ts[cache]:
                     continue
-                ts = [_time(cmd, warm if cache == "warm" else cold_dir())
-                      for _ in range(cold_runs if cache == "cold" else runs)]
-                tm = timings[(name, cache)] = Timing(ts)
+                tm = timings[(name, cache)] = Timing(ts[cache])
                 med[(name, cache)] = tm.median
                 table.rows.append({"command": name, "cache": cache, "median_s": tm.median,
                                    "range": (tm.lo, tm.hi), "timing": tm.as_dict()})
@@ -82,7 +88,8 @@ def run(quick: bool, out: dict) -> list[Table]:
         r["vs_python"] = r["median_s"] / med[(REFERENCES[0], "warm")]
         r["vs_numba"] = r["median_s"] / med[(REFERENCES[1], "warm")]
     table.notes += [
-        f"{runs} runs each (cold: {cold_runs}) after 1 warm-up run; stdout discarded. 'warm' = NUMBA_CACHE_DIR filled "
+        f"{runs} runs each (cold: {cold_runs}) after 1 warm-up run, warm and cold alternating; stdout discarded. "
+        "'warm' = NUMBA_CACHE_DIR filled "
         "by the warm-up run; 'cold' = a fresh empty NUMBA_CACHE_DIR per run (every kernel the command uses compiles).",
         f"executable: {cmds['eadfa --help'][0]}",
     ]
@@ -97,11 +104,12 @@ def _first_run(sim_cmd, warm: str, cold_dir, cold_runs: int, runs: int, timings)
     count the compile: its compute_s cold against warm."""
     _run(sim_cmd, warm)
     sim = {"warm": [], "cold": []}
-    for cache, n in (("warm", runs), ("cold", cold_runs)):
-        for _ in range(n):
-            dt, stdout, _ = _run(sim_cmd, warm if cache == "warm" else cold_dir())
-            doc = json.loads(stdout)
-            sim[cache].append((dt, doc["compute_s"], doc["step_ms"]))
+    for i in range(max(runs, cold_runs)):  # alternating, as above
+        for cache, n in (("warm", runs), ("cold", cold_runs)):
+            if i < n:
+                dt, stdout, _ = _run(sim_cmd, warm if cache == "warm" else cold_dir())
+                doc = json.loads(stdout)
+                sim[cache].append((dt, doc["compute_s"], doc["step_ms"]))
     for cache in ("warm", "cold"):
         timings[(SIMULATE, cache)] = Timing([w for w, _, _ in sim[cache]])
     cols = [("command", "command", "s"), ("cold_s", "cold median ms", "ms"), ("warm_s", "warm median ms", "ms"),

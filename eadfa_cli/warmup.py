@@ -4,7 +4,7 @@ ahead of the work that is timed.
 A kernel compiles on its first call in a process unless numba's cache (``NUMBA_CACHE_DIR``, else
 ``__pycache__`` beside the kernels) holds its machine code for this source and this machine; then
 it loads in milliseconds. Kernels are grouped in *units*: the kernels one warm-up call reaches,
-compiled together (``stages.relax`` with its helpers, or the whole control step); a command
+compiled together (``stages.path_stage`` with its helpers, or the whole control step); a command
 loads only the units it uses. ``ensure`` loads or compiles units once per process before
 anything is timed, so a run's ``compute_s`` and its stages' times never include compilation;
 with ``jobs > 1`` the cold units compile at once in forked worker processes (Linux), a *group*
@@ -36,6 +36,8 @@ class Unit:
     #: (``eadfa warm --jobs 1``; benchmarks/cli_latency.py prints it)
     cost_s: float
     warm: Callable[[], None]  # calls each kernel once, with tiny arguments of the types the core passes
+    #: Python functions that only call the unit's kernels ("stages.relax"): a plugin may name them
+    entries: tuple[str, ...] = ()
 
 
 def _map():
@@ -84,17 +86,11 @@ def _path_shape() -> None:
 _CORNER = [[0.5, 0.5], [1.5, 0.5], [1.5, 1.5]]
 
 
-def _redundant_deletion() -> None:
-    from .kernels.stages import redundant_deletion
+def _stages() -> None:
+    from .kernels.stages import redundant_deletion, relax
 
     np, occ, field = _map()
     redundant_deletion(occ, field, 1.0, 0.0, 0.0, np.array(_CORNER), 0.1)
-
-
-def _relax() -> None:
-    from .kernels.stages import relax
-
-    np, occ, field = _map()
     relax(occ, field, 1.0, 0.0, 0.0, np.array(_CORNER), 0.1, 0.1, False)
 
 
@@ -148,8 +144,7 @@ UNITS: dict[str, Unit] = {u.name: u for u in (
     Unit("astar", ("astar._astar_packed",), "astar", 2.0, _astar),
     Unit("clearance-field", ("field.square_distance_sq",), "field", 0.9, _field),
     Unit("path-shape", ("path_stats.path_shape",), "path-shape", 0.3, _path_shape),
-    Unit("redundant-deletion", ("stages.redundant_deletion",), "stages", 3.0, _redundant_deletion),
-    Unit("relax", ("stages.relax",), "stages", 1.8, _relax),
+    Unit("stages", ("stages.path_stage",), "stages", 4.5, _stages, ("stages.redundant_deletion", "stages.relax")),
     Unit("clearance", ("geometry.point_clearance", "geometry.path_min_clearance"), "geometry", 1.6, _clearance),
     Unit("line-of-sight", ("geometry.segment_clear", "geometry.first_clear_candidate"), "geometry", 0.6,
          _line_of_sight),
@@ -173,7 +168,7 @@ _done: set[str] = set()
 def unit_of(kernel: str) -> str:
     """The unit that compiles ``kernel`` ("stages.relax")."""
     for u in UNITS.values():
-        if kernel in u.kernels:
+        if kernel in u.kernels or kernel in u.entries:
             return u.name
     raise KeyError(f"no warm-up unit compiles kernel {kernel!r}")
 

@@ -101,22 +101,22 @@ def test_load_false_fills_the_cache_and_loads_nothing_here(tmp_path):
 def test_estimate_is_the_longest_worker_when_the_costliest_group_goes_first(monkeypatch):
     monkeypatch.setattr(warmup, "_can_fork", lambda: True)
     monkeypatch.setattr(warmup, "NUMBA_START_S", 0.5)
-    costs = {"astar": 3.0, "relax": 4.0, "redundant-deletion": 2.5, "clearance-field": 1.0, "clearance": 2.0}
+    costs = {"astar": 3.0, "stages": 4.0, "clearance": 2.0, "line-of-sight": 4.5, "clearance-field": 1.0}
     for name, c in costs.items():
         monkeypatch.setitem(warmup.UNITS, name, replace(warmup.UNITS[name], cost_s=c))
     units = list(costs)
-    # groups: stages (redundant-deletion + relax: 6.5, one worker: they share helpers), astar 3,
-    # geometry 2, field 1. One worker: 0.5 + 12.5 = 13; two: stages | astar, geometry, field (6)
-    # -> 0.5 + 6.5 = 7; four: the stages alone, 0.5 + 6.5 = 7
-    assert warmup._batches(units) == [("redundant-deletion", "relax"), ("astar",), ("clearance",),
-                                      ("clearance-field",)]
-    assert [warmup.estimate_s(units, j) for j in (1, 2, 4)] == [13, 7, 7]
+    # groups: geometry (clearance + line-of-sight: 6.5, one worker: they share helpers), stages 4,
+    # astar 3, field 1. One worker: 0.5 + 14.5 = 15; two: geometry, field (7.5) | stages, astar (7)
+    # -> 0.5 + 7.5 = 8; four: the geometry group alone, 0.5 + 6.5 = 7
+    assert warmup._batches(units) == [("clearance", "line-of-sight"), ("stages",), ("astar",), ("clearance-field",)]
+    assert [warmup.estimate_s(units, j) for j in (1, 2, 4)] == [15, 8, 7]
     assert warmup.estimate_s(["astar", "clearance"], 2) == 4  # 0.5 + max(3, 2)
     assert warmup.estimate_s([], 2) == 0
 
 
 def test_unknown_unit_and_unit_of():
-    assert warmup.unit_of("stages.relax") == "relax"
+    assert warmup.unit_of("stages.path_stage") == "stages"
+    assert warmup.unit_of("stages.relax") == "stages"  # a Python entry that calls the unit's kernel
     with pytest.raises(KeyError, match="no warm-up unit compiles kernel 'stages.nothing'"):
         warmup.unit_of("stages.nothing")
     with pytest.raises(KeyError, match="unknown warm-up unit"):

@@ -1,8 +1,9 @@
 """The paper's path-optimisation stages as whole-path kernels (SPEC §3.1-3.3).
 
-``redundant_deletion`` and ``relax`` are the loops of their plugins (``plugins/optimisers``), with
-the same arithmetic in the same order: their results are bit-identical to those Python loops. ``pts`` is a C-contiguous float64
-(n, 2) array in world coordinates (m); ``occ, field, res, ox, oy`` are as in ``geometry.py``.
+``redundant_deletion`` and ``relax`` (one kernel, ``path_stage``) are the loops of their plugins
+(``plugins/optimisers``), with the same arithmetic in the same order: their results are
+bit-identical to those Python loops. ``pts`` is a C-contiguous float64 (n, 2) array in world
+coordinates (m); ``occ, field, res, ox, oy`` are as in ``geometry.py``.
 
 Every visibility test gives exactly the answer of ``geometry.segment_clear`` (the candidate scan
 that of ``geometry.first_clear_candidate``), only faster: a blocked *witness* square close enough to
@@ -481,51 +482,12 @@ def _run_end(px, py, nx, ny, ux, uy, step, k, last_k, witness_col, witness_row, 
 
 
 @njit
-def redundant_deletion(occ, field, res, ox, oy, pts, d_th):
-    """Once-optimisation: walk B over the path with A the last kept point and C the point after
-    B; drop B when A, B, C are collinear (cross product exactly 0) or A-C is clear at ``d_th``
-    (m). Start and Target stay. Returns the kept points (a new array)."""
-    n = pts.shape[0]
-    if n <= 2:
-        return pts.copy()
-    out = np.empty((n, 2), np.float64)
-    out[0, 0] = pts[0, 0]
-    out[0, 1] = pts[0, 1]
-    witness = np.empty(2, np.int64)  # (col, row) of the last blocked square found, none yet
-    witness[0] = -1
-    witness[1] = -1
-    n_kept = 1
-    ax = pts[0, 0]
-    ay = pts[0, 1]
-    for i in range(1, n - 1):
-        cx = pts[i + 1, 0]
-        cy = pts[i + 1, 1]
-        cross = (pts[i, 0] - ax) * (cy - ay) - (pts[i, 1] - ay) * (cx - ax)
-        if cross == 0.0:
-            continue
-        # a shortcut past corner B usually fails on a square next to B
-        corner_col = math.floor((pts[i, 0] - ox) / res)
-        corner_row = math.floor((pts[i, 1] - oy) / res)
-        if _clear_near_corner(occ, field, res, ox, oy, ax, ay, cx, cy, d_th, witness, corner_col, corner_row):
-            continue
-        ax = pts[i, 0]
-        ay = pts[i, 1]
-        out[n_kept, 0] = ax
-        out[n_kept, 1] = ay
-        n_kept += 1
-    out[n_kept, 0] = pts[n - 1, 0]
-    out[n_kept, 1] = pts[n - 1, 1]
-    return out[:n_kept + 1]
-
-
-@njit
-def relax(occ, field, res, ox, oy, pts, step, d_th, reverse):
-    """Twice/thrice-optimisation: for each interior point Q_i (from the Start end, or from the
-    Target end when ``reverse``) with P the previous output point and N the next input point,
-    take the first candidate N + k*step*(Q_i-N)/|Q_i-N| that P sees (``first_clear_candidate``):
-    k = 0 drops Q_i, k > 0 moves it there, none keeps it. ``step`` (m) is the candidate spacing,
-    ``d_th`` (m) the clearance kept. Returns a new array in path order (filled from its end when
-    ``reverse``, so no reversal copies)."""
+def path_stage(occ, field, res, ox, oy, pts, stage, step, d_th):
+    """One stage of the global path's optimisation: ``stage`` 0 = redundant-point deletion
+    (``redundant_deletion``; ``step`` unused), 1 = forward relaxation, 2 = reverse relaxation
+    (``relax``). Returns a new array. The three stages are one kernel so that numba optimises and
+    emits the visibility helpers they share once, not once per stage: a cold ``eadfa plan``
+    compiles about 0.3 s less."""
     n = pts.shape[0]
     if n <= 2:
         return pts.copy()  # no interior point (reversing twice changes nothing)
@@ -533,6 +495,33 @@ def relax(occ, field, res, ox, oy, pts, step, d_th, reverse):
     witness = np.empty(2, np.int64)  # (col, row) of the last blocked square found, none yet
     witness[0] = -1
     witness[1] = -1
+    if stage == 0:
+        # walk B over the path with A the last kept point and C the point after B
+        out[0, 0] = pts[0, 0]
+        out[0, 1] = pts[0, 1]
+        n_kept = 1
+        ax = pts[0, 0]
+        ay = pts[0, 1]
+        for i in range(1, n - 1):
+            cx = pts[i + 1, 0]
+            cy = pts[i + 1, 1]
+            cross = (pts[i, 0] - ax) * (cy - ay) - (pts[i, 1] - ay) * (cx - ax)
+            if cross == 0.0:
+                continue
+            # a shortcut past corner B usually fails on a square next to B
+            corner_col = math.floor((pts[i, 0] - ox) / res)
+            corner_row = math.floor((pts[i, 1] - oy) / res)
+            if _clear_near_corner(occ, field, res, ox, oy, ax, ay, cx, cy, d_th, witness, corner_col, corner_row):
+                continue
+            ax = pts[i, 0]
+            ay = pts[i, 1]
+            out[n_kept, 0] = ax
+            out[n_kept, 1] = ay
+            n_kept += 1
+        out[n_kept, 0] = pts[n - 1, 0]
+        out[n_kept, 1] = pts[n - 1, 1]
+        return out[:n_kept + 1]
+    reverse = stage == 2
     first = n - 1 if reverse else 0
     direction = -1 if reverse else 1  # walk direction in pts and in out
     px = pts[first, 0]
@@ -566,3 +555,20 @@ def relax(occ, field, res, ox, oy, pts, step, d_th, reverse):
     out[last_out, 0] = pts[last, 0]
     out[last_out, 1] = pts[last, 1]
     return out[last_out:] if reverse else out[:last_out + 1]
+
+
+def redundant_deletion(occ, field, res, ox, oy, pts, d_th):
+    """Once-optimisation: walk B over the path with A the last kept point and C the point after
+    B; drop B when A, B, C are collinear (cross product exactly 0) or A-C is clear at ``d_th``
+    (m). Start and Target stay. Returns the kept points (a new array). (``path_stage`` 0.)"""
+    return path_stage(occ, field, res, ox, oy, pts, 0, 0.0, d_th)
+
+
+def relax(occ, field, res, ox, oy, pts, step, d_th, reverse):
+    """Twice/thrice-optimisation: for each interior point Q_i (from the Start end, or from the
+    Target end when ``reverse``) with P the previous output point and N the next input point,
+    take the first candidate N + k*step*(Q_i-N)/|Q_i-N| that P sees (``first_clear_candidate``):
+    k = 0 drops Q_i, k > 0 moves it there, none keeps it. ``step`` (m) is the candidate spacing,
+    ``d_th`` (m) the clearance kept. Returns a new array in path order (filled from its end when
+    ``reverse``, so no reversal copies). (``path_stage`` 1 or 2.)"""
+    return path_stage(occ, field, res, ox, oy, pts, 2 if reverse else 1, step, d_th)
