@@ -16,7 +16,7 @@ from . import _startguard  # first: Ctrl-C while the modules below import is one
 # isort: split
 import typer
 
-from . import __version__
+from . import __version__, interrupts
 from .commands import metrics as metrics_cmd
 from .commands import plan as plan_cmd
 from .commands import plugins as plugins_cmd
@@ -155,23 +155,10 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
 _python_showwarning = warnings.showwarning
 
 
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, raised where the program is (a KeyboardInterrupt: whatever cleans up after
-    Ctrl-C, a temporary output file, a sweep's workers, cleans up after it too)."""
-
-
-_SIGTERM_SEEN: list[int] = []
-
-
-def _on_sigterm(signum, frame):
-    _SIGTERM_SEEN.append(signum)
-    raise Terminated()
-
-
 def _stopped() -> None:
     """The line and the exit code of an interrupted command: 130 after Ctrl-C, 143 after SIGTERM
     (typer and click re-raise either as their own exceptions or return codes)."""
-    if _SIGTERM_SEEN:
+    if interrupts.terminated():
         error_line("terminated")
         sys.exit(143)
     error_line("interrupted")
@@ -182,12 +169,16 @@ def main(argv: list[str] | None = None) -> None:
     """Console entry point: runs the app, turns every known error into one line + exit code."""
     import signal
 
-    old_term = signal.signal(signal.SIGTERM, _on_sigterm) if _main_thread() else None
+    interrupts.reset()
+    old = None
+    if _main_thread():  # handlers that also record the signal (interrupts.py: Python may drop one)
+        old = (signal.signal(signal.SIGINT, interrupts.on_sigint), signal.signal(signal.SIGTERM, interrupts.on_sigterm))
     try:
         _main(argv)
     finally:
-        if old_term is not None:
-            signal.signal(signal.SIGTERM, old_term)
+        if old is not None:
+            signal.signal(signal.SIGINT, old[0])
+            signal.signal(signal.SIGTERM, old[1])
 
 
 def _main_thread() -> bool:
@@ -257,6 +248,8 @@ def _main(argv: list[str] | None) -> None:
         error_line(f"internal error: {type(exc).__name__}: {exc} (set EADFA_DEBUG=1 for the traceback)")
         sys.exit(EXIT_INTERNAL)
     if rv == 130:  # typer turns Ctrl-C into Exit(130), which click returns in non-standalone mode
+        _stopped()
+    if interrupts.pending():  # a Ctrl-C that Python dropped (interrupts.py) still ends as one
         _stopped()
     sys.exit(rv if isinstance(rv, int) else 0)
 

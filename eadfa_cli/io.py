@@ -27,6 +27,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from . import interrupts
 from .errors import InputFileError
 
 #: config files (scenarios, sweeps, presets) larger than this are refused
@@ -200,6 +201,7 @@ def atomic_path(path: str | os.PathLike, what: str = "output") -> Iterator[Path]
             if not stat.S_ISREG(mode):
                 raise InputFileError(f"{what} path became {file_kind(mode)} while the command ran: refused",
                                      source=str(path))
+        interrupts.check()  # a Ctrl-C that Python dropped while the file was written: not committed
         os.replace(tmp_path, p)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):

@@ -55,3 +55,41 @@ def test_sigkill_during_gif_export_never_leaves_a_partial_target(tmp_path, warm_
     proc.kill()
     proc.communicate(timeout=60)
     assert not (tmp_path / "run.gif").exists()
+
+
+DROPPED_CTRL_C = """
+import os, signal, sys
+from eadfa_cli import cli, io
+
+
+class Dropper:
+    def __del__(self):  # SIGINT's KeyboardInterrupt is raised in here: "Exception ignored", lost
+        os.kill(os.getpid(), signal.SIGINT)
+
+
+_check = io.check_output_path
+
+
+def check_output_path(*args, **kwargs):  # io.atomic_path calls it before the file is written
+    Dropper()
+    return _check(*args, **kwargs)
+
+
+io.check_output_path = check_output_path
+cli.main(["plan", "paper-20x20-s1", "--plot", sys.argv[1]])
+"""
+
+
+@pytest.mark.skipif(os.name != "posix", reason="POSIX signals")
+def test_a_ctrl_c_that_python_drops_still_stops_the_command_and_commits_nothing(tmp_path):
+    """Python prints a KeyboardInterrupt raised in a finaliser or a weak-reference callback as
+    "Exception ignored" and goes on (matplotlib's, during a GIF export, lost a Ctrl-C so): the
+    command must still end as interrupted, and the file it was writing must not appear."""
+    import sys
+
+    r = subprocess.run([sys.executable, "-c", DROPPED_CTRL_C, str(tmp_path / "plan.png")], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=120)
+    assert "Exception ignored" in r.stderr and "KeyboardInterrupt" in r.stderr  # it was dropped
+    assert r.returncode == 130, r.stderr
+    assert r.stderr.strip().splitlines()[-1] == "eadfa: error: interrupted"
+    assert sorted(p.name for p in tmp_path.iterdir()) == []

@@ -20,8 +20,8 @@ SMALL = ("path-shape", "clearance-field")
 
 PROBE = """
 import json, signal, sys
-from eadfa_cli import cli, warmup
-signal.signal(signal.SIGTERM, cli._on_sigterm)  # as eadfa's main installs it
+from eadfa_cli import interrupts, warmup
+signal.signal(signal.SIGTERM, interrupts.on_sigterm)  # as eadfa's main installs it
 from eadfa_cli.commands._common import prepare_kernels, set_verbosity
 units = {units!r}
 before = warmup.cold(units)
@@ -58,9 +58,9 @@ def test_compile_workers_take_the_default_sigterm_and_leave_ctrl_c_to_the_parent
     import multiprocessing as mp
     import signal
 
-    from eadfa_cli import cli
+    from eadfa_cli import interrupts
 
-    old = signal.signal(signal.SIGTERM, cli._on_sigterm)
+    old = signal.signal(signal.SIGTERM, interrupts.on_sigterm)
     try:
         with mp.get_context("fork").Pool(1, warmup._worker_signals) as pool:
             handlers = pool.map(signal.getsignal, [signal.SIGTERM, signal.SIGINT])

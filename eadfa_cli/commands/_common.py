@@ -149,11 +149,11 @@ def deferred_interrupt():
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    hit: list[int] = []
-    old = signal.signal(signal.SIGINT, lambda signum, frame: hit.append(signum))
+    from .. import interrupts
+
+    old = signal.signal(signal.SIGINT, lambda signum, frame: interrupts.record(signum))
     try:
         yield
     finally:
         signal.signal(signal.SIGINT, old)
-        if hit:
-            raise KeyboardInterrupt
+        interrupts.check()

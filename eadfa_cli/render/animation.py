@@ -346,6 +346,7 @@ def write_animation(record: dict, scn, grid, path, stride: int = 5, fps: float =
     """Write the run's animation to ``path`` (GIF, or MP4 for a .mp4 path), one frame every
     ``stride`` control steps and the last, ``fps`` frames a second; atomically (an interrupted
     export leaves nothing). ``progress``: a progress bar on stderr when it takes over a second."""
+    from .. import interrupts
     from ..io import atomic_path
     from .encode import GifStream, Mp4Stream, palette_from
 
@@ -360,6 +361,7 @@ def write_animation(record: dict, scn, grid, path, stride: int = 5, fps: float =
                 Mp4Stream(tmp, frames.size, fps))
         with sink, _Progress(len(steps), progress, f"writing {Path(path).name}") as bar:
             for k in steps:
+                interrupts.check()  # a Ctrl-C lost in matplotlib's finalisers stops the export here
                 sink.add(frames.draw(k))
                 bar.advance()
     return Written(Path(path), fmt, len(steps))
