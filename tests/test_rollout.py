@@ -106,15 +106,26 @@ def assert_same(got, want):
             np.testing.assert_allclose(got[k], want[k], rtol=0, atol=1e-9, err_msg=k)
 
 
+def gathered(occ, res, ox, oy, x, y, v_abs, n, dt, circ, gap_cap, max_squares):
+    """The kernel's static squares for a rollout from (x, y): ``local_squares`` out to the
+    kernel's ``gather_limit`` (the robot's cover circles ``circ``, their gaps capped at gap_cap)."""
+    caps = [r + gap_cap for _, _, r in circ]
+    offsets = np.array([math.hypot(cx, cy) for cx, cy, _ in circ])
+    ext = max(off + c for off, c in zip(offsets, caps))
+    half = cl.poses_half_side(x, y, v_abs, dt, n, offsets, v_abs * dt)
+    limit = cl.gather_limit(x, y, half, cl.field_upper(field_of(occ, res, ox, oy), res, ox, oy, x, y), max(caps))
+    return cl.local_squares(occ, res, ox, oy, x, y, v_abs, n, dt, ext, max_squares, limit)
+
+
 def scan_path_used(case):
     """True when the kernel reads the clearance field for this case instead of its local square list."""
     vs = ro.window_samples(case["state"][3], case["limits"]["v_min"], case["limits"]["v_max"],
                            case["limits"]["a_v"], case["dt"], case["limits"]["v_res"])
     v_abs = float(np.max(np.abs(vs)))
     n = ro.n_poses(case["predict_time"], case["dt"])
-    _near, m, _reach = cl.local_squares(case["occ"], case["res"], case["ox"], case["oy"],
-                                        case["state"][0], case["state"][1], v_abs, n,
-                                        case["dt"], case["cap"], 64)
+    _near, m, _reach = gathered(case["occ"], case["res"], case["ox"], case["oy"], case["state"][0], case["state"][1],
+                                v_abs, n, case["dt"], circles_of(case["radius"], case.get("circles")),
+                                case["cap"] - case["radius"], 64)
     return m < 0
 
 
@@ -192,8 +203,7 @@ def scalar_loop(occ, res, ox, oy, state, limits, dt, predict_time, radius, cap, 
     field = field_of(occ, res, ox, oy)
     v_abs = float(np.max(np.abs(vs)))
     caps = [r + gap_cap for _, _, r in circ]
-    ext = max(math.hypot(cx, cy) + c for (cx, cy, _), c in zip(circ, caps))
-    near, m, reach = cl.local_squares(occ, res, ox, oy, x, y, v_abs, n, dt, ext, limits.get("max_squares", 64))
+    near, m, reach = gathered(occ, res, ox, oy, x, y, v_abs, n, dt, circ, gap_cap, limits.get("max_squares", 64))
     dyn = cl.nearby_dynamic(x, y, reach, n * dt, squares(obstacles), mode)
     use_dyn = mode != 0 and dyn.shape[0] > 0
     out = {k: [] for k in FIELDS}
@@ -358,3 +368,35 @@ def test_pose_box_holds_every_pose():
             slack = 1e-12 * (1 + abs(px).max() + abs(py).max())  # far below the kernel's margins
             assert px.min() >= xlo - slack and px.max() <= xhi + slack
             assert py.min() >= ylo - slack and py.max() <= yhi + slack
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_gathering_the_squares_no_farther_than_the_nearest_obstacle_allows_changes_no_clearance(seed):
+    """With a large gap cap (a baseline DWA's 5 m) the kernel gathers the static squares out to
+    ``gather_limit`` (its nearest obstacle and the poses' box), not out to the cap: the gaps must
+    still be those of the exact twin, which measures every cell, and of the cap where nothing is
+    nearer. The cases are built so that the bound binds (it is well inside the rollouts' reach)."""
+    rng = np.random.default_rng(100 + seed)
+    rows = cols = 48
+    res = 0.25
+    occ = random_occ(rng, rows, cols, 0.04)
+    occ[20:28, 26] = 1  # a wall 0.5-1 m from the start, so the nearest obstacle is close
+    limits = dict(v_min=0.0, v_max=0.5, w_max=40 * DEG, a_v=0.5, a_w=60 * DEG, v_res=0.05, w_res=8 * DEG)
+    state = (6.1 + float(rng.uniform(-0.1, 0.1)), 6.0 + float(rng.uniform(-0.3, 0.3)),
+             float(rng.uniform(-math.pi, math.pi)), 0.3, 0.0)
+    radius = 0.2
+    case = dict(occ=occ, res=res, ox=0.0, oy=0.0, state=state, limits=limits, dt=0.1, predict_time=1.0,
+                radius=radius, cap=radius + 5.0, mode=0)
+    v_abs = 0.35
+    n = ro.n_poses(1.0, 0.1)
+    half = cl.poses_half_side(state[0], state[1], v_abs, 0.1, n, np.zeros(1), v_abs * 0.1)
+    limit = cl.gather_limit(state[0], state[1], half, cl.field_upper(field_of(occ, res, 0.0, 0.0), res, 0.0, 0.0,
+                                                                     state[0], state[1]), radius + 5.0)
+    reach = v_abs * 0.1 * n + radius + 5.0
+    assert limit < 0.6 * reach  # the bound is what limits the gather here
+    near_all, m_all, _ = cl.local_squares(occ, res, 0.0, 0.0, state[0], state[1], v_abs, n, 0.1, radius + 5.0, 4096,
+                                          math.inf)
+    near_lim, m_lim, _ = cl.local_squares(occ, res, 0.0, 0.0, state[0], state[1], v_abs, n, 0.1, radius + 5.0, 4096,
+                                          limit)
+    assert 0 < m_lim < m_all  # fewer squares gathered...
+    assert_same(run(**case), twin(**case))  # ...and the same gaps as measuring every cell

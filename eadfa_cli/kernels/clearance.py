@@ -78,17 +78,46 @@ def nearby_blocked_squares(occ, res, ox, oy, px, py, reach, max_count):
 
 
 @njit
-def local_squares(occ, res, ox, oy, x, y, v_abs, n, dt, cap, max_list):
+def local_squares(occ, res, ox, oy, x, y, v_abs, n, dt, cap, max_list, limit):
     """The static squares (row runs, ``nearby_blocked_squares``) a rollout from (x, y) at speeds
-    up to ``v_abs`` can meet below ``cap``.
+    up to ``v_abs`` can meet below ``cap``, gathered out to ``limit`` at most (``gather_limit``).
 
     Every pose lies within ``v_abs*dt*n`` of (x, y), so only squares within
     ``reach = v_abs*dt*n + cap`` of it matter. Returns (squares, count, reach); count = -1 when
     there would be more than ``max_list``: the caller then reads the clearance field instead.
+    ``reach`` is that of the rollouts (the moving squares are gathered out to it), whatever
+    ``limit``.
     """
     reach = v_abs * dt * n * (1.0 + 1e-9) + cap + 1e-9
-    near, m = nearby_blocked_squares(occ, res, ox, oy, x, y, reach, max_list)
+    near, m = nearby_blocked_squares(occ, res, ox, oy, x, y, reach if reach < limit else limit, max_list)
     return near, m, reach
+
+
+@njit
+def poses_half_side(x, y, v_abs, dt, n, offsets, step_abs):
+    """The half side of a box round (x, y) that holds every pose of every cover circle of n
+    rollout steps at speeds up to ``v_abs`` (``step_abs`` = v_abs * dt): each circle lies within
+    v_abs*dt*n + its offset from the robot's origin (``offsets``, m) of (x, y), plus rounding."""
+    half = v_abs * dt * n * (1.0 + 1e-9) + 1e-9 + 2.0 * _rounding_slack(n, abs(x) + abs(y), step_abs)
+    for c in range(offsets.shape[0]):
+        half = max(half, v_abs * dt * n * (1.0 + 1e-9) + 1e-9 + offsets[c] * (1.0 + 1e-9)
+                   + 2.0 * _rounding_slack(n, abs(x) + abs(y) + offsets[c], step_abs))
+    return half
+
+
+@njit
+def gather_limit(x, y, half, near_ub, cap):
+    """How far from the centre c = (x, y) of a box of half side ``half`` a square can lie and still be
+    kept by ``_prune`` for it: ``u + r``, with ``u = min(cap, near_ub + r) + tol`` and ``r`` the
+    box's half diagonal (a kept square lies within ``u`` of the box, whose points lie within ``r``
+    of c), on ``_prune``'s own arithmetic and with a margin far above its rounding. Gathering no
+    farther changes no minimum: the nearest cell of every pose of the box lies within it. A map
+    with a large cap (a baseline DWA's 5 m) then scans the cells round the robot out to its
+    nearest obstacle and the box, not out to the cap."""
+    r = 0.5 * math.hypot(2.0 * half, 2.0 * half)
+    tol = 1e-6 + 1e-9 * (abs(x) + abs(y) + r)
+    u = (cap if cap < near_ub + r else near_ub + r) + 2.0 * tol
+    return (u + r) * (1.0 + 1e-9) + tol
 
 
 @njit

@@ -45,9 +45,11 @@ from .clearance import (
     _rounding_slack,
     field_clearance,
     field_upper,
+    gather_limit,
     local_squares,
     nearby_dynamic,
     nearest_boxes_group,
+    poses_half_side,
     sqrt_le_bound,
 )
 from .geometry import border_dist
@@ -153,8 +155,10 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
       their headings, so cos/sin are taken once per (w, pose): the heading reached at pose j
       turns the cover circles there and steps the robot to pose j+1.
     - Static squares: those any circle can see below its cap are gathered once per call
-      (``local_squares``) and cut to those that can be nearest to a pose at all (``_prune`` on
-      the square the whole call's circles lie in); at each pose j, ``_prune`` on a box around
+      (``local_squares``), no farther out than the nearest obstacle allows (``gather_limit``: a
+      square beyond it is never the nearest to any pose, so a large cap costs no larger scan),
+      and cut to those that can be nearest to a pose at all (``_prune`` on the square the whole
+      call's circles lie in); at each pose j, ``_prune`` on a box around
       circle c of every candidate keeps the few that can be nearest there (1-3 on the paper
       maps). Where the list would be too long (fine, dense maps) each circle reads the clearance
       field instead (O(1) per pose).
@@ -210,7 +214,22 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
         reach_ext = max(reach_ext, off_c[c] + cap_c[c])
         cap_max = max(cap_max, cap_c[c])
         offset = offset or off_c[c] != 0.0
-    near, m, reach = local_squares(occ, res, ox, oy, x, y, v_abs, n, dt, reach_ext, p.max_squares)
+    # steps per v; the rows of the smallest and largest step bound every pose
+    step_v = np.empty(nv)
+    for iv in range(nv):
+        step_v[iv] = vs[iv] * dt
+    iv_lo = 0
+    iv_hi = 0
+    for iv in range(nv):
+        if step_v[iv] < step_v[iv_lo]:
+            iv_lo = iv
+        if step_v[iv] > step_v[iv_hi]:
+            iv_hi = iv
+    s_abs = max(abs(step_v[iv_lo]), abs(step_v[iv_hi]))
+    half = poses_half_side(x, y, v_abs, dt, n, off_c, s_abs)  # a box round (x, y) holding every pose
+    near_ub = field_upper(field, res, ox, oy, x, y)
+    near, m, reach = local_squares(occ, res, ox, oy, x, y, v_abs, n, dt, reach_ext, p.max_squares,
+                                   gather_limit(x, y, half, near_ub, cap_max))
     use_list = m >= 0
     near_dyn = nearby_dynamic(x, y, reach, n * dt, dyn, dyn_mode)
     use_dyn = dyn_mode != 0 and near_dyn.shape[0] > 0
@@ -230,23 +249,12 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
         else:
             disc_rows[k - a] = k
 
-    # headings per w, steps per v; the rows of the smallest and largest step bound every pose
+    # headings per w
     th_w = np.full(nw, theta)
     cos_w = np.empty(nw)  # of each w's heading before the pose's update (for the step)
     sin_w = np.empty(nw)
     cos_h = np.full(nw, math.cos(theta))  # of each w's heading at the pose (offsets, next step)
     sin_h = np.full(nw, math.sin(theta))
-    step_v = np.empty(nv)
-    for iv in range(nv):
-        step_v[iv] = vs[iv] * dt
-    iv_lo = 0
-    iv_hi = 0
-    for iv in range(nv):
-        if step_v[iv] < step_v[iv_lo]:
-            iv_lo = iv
-        if step_v[iv] > step_v[iv_hi]:
-            iv_hi = iv
-    s_abs = max(abs(step_v[iv_lo]), abs(step_v[iv_hi]))
     # groups of turn rates whose rollouts fan out at most 180 degrees over the horizon: each is
     # pruned against a box of its own (a wide window's one box would hold most of the squares)
     spread = (ws[nw - 1] - ws[0]) * n * dt
@@ -255,14 +263,8 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
     for g in range(n_groups + 1):
         group_edges[g] = (g * nw) // n_groups
     if use_list and m > 0:
-        # every circle lies within v_abs*dt*n + its offset of (x, y) (as in local_squares), plus rounding
-        half = v_abs * dt * n * (1.0 + 1e-9) + 1e-9 + 2.0 * _rounding_slack(n, abs(x) + abs(y), s_abs)
-        for c in range(k_circ):
-            half = max(half, v_abs * dt * n * (1.0 + 1e-9) + 1e-9 + off_c[c] * (1.0 + 1e-9)
-                       + 2.0 * _rounding_slack(n, abs(x) + abs(y) + off_c[c], s_abs))
         keep = np.empty(m, np.int64)
-        m = _prune(near, m, x - half, x + half, y - half, y + half, cap_max, keep,
-                   field_upper(field, res, ox, oy, x, y), np.empty(m))
+        m = _prune(near, m, x - half, x + half, y - half, y + half, cap_max, keep, near_ub, np.empty(m))
         for c in range(m):  # compact in place (keep is ascending)
             for e in range(4):
                 near[c, e] = near[keep[c], e]
