@@ -5,6 +5,8 @@ import hashlib
 from pathlib import Path
 
 from numba.core import config, types
+from numba.core.codegen import JITCodeLibrary
+from numba.core.compiler import Compiler
 from numba.core.registry import CPUDispatcher
 
 JIT_FLAGS = {"cache": True, "nogil": True, "fastmath": False}
@@ -20,6 +22,80 @@ class Kernel(CPUDispatcher):
     def get_call_template(self, args, kws):
         return super().get_call_template(tuple(types.unliteral(a) for a in args),
                                          {k: types.unliteral(v) for k, v in kws.items()})
+
+
+class _LinkOnlyLibrary(JITCodeLibrary):
+    """The machine code library of a function only kernels call (``inner``, ``helper``): its LLVM
+    module is linked into each kernel that calls it, and optimised and emitted there, with the
+    kernel. numba's own library also optimises the function's module and emits machine code for it
+    alone, which nothing calls: that was half of the LLVM time of a cold ``eadfa plan``'s stage
+    kernel (0.75 of 1.0 s), its helpers being optimised and emitted once per level of nesting;
+    without it that kernel compiles in 0.77 of the time (medians of interleaved cold compiles).
+
+    The kernel's module is optimised at the same level with the helpers in it, as before (numba
+    links every helper's module into its caller and optimises the whole); no floating-point
+    flag changes, so the arithmetic is the same (``tests/test_warmup.py`` compares)."""
+
+    def _optimize_final_module(self):
+        pass  # the kernel that links this module optimises it with its own
+
+    def _finalize_final_module(self):
+        self._finalize_dynamic_globals()
+        self._finalized = True  # ready to link; never added to the execution engine
+
+
+def _no_entry_point(library, fndesc, env):
+    """``get_executable`` for a link-only function: the function object numba keys its
+    implementation on, with no machine code behind it (as for any function without a Python
+    wrapper, whose entry address numba finds to be 0), and no execution environment set in an
+    engine that does not hold the function."""
+    from numba import _dynfunc
+
+    return _dynfunc.make_function(fndesc.lookup_module(), fndesc.qualname.split(".")[-1], "", 0, env, (library,))
+
+
+class _LinkOnlyCompiler(Compiler):
+    """numba's compiler, building a ``_LinkOnlyLibrary``. ``targetctx`` is this compilation's own
+    copy of the target context (numba's ``subtarget``), so only this function's executable is
+    replaced."""
+
+    def compile_extra(self, func):
+        ctx = self.state.targetctx
+        self.state.library = _LinkOnlyLibrary(ctx.codegen(), func.__qualname__)
+        ctx.get_executable = _no_entry_point
+        return super().compile_extra(func)
+
+
+def _memoise_call_types() -> None:
+    """numba types each call of a builtin or operator (``a + b``, ``math.sqrt(x)``) by trying its
+    typing templates in turn, at every call site: 2,450 of the 2,540 such resolutions in a cold
+    ``eadfa plan``'s stage kernel repeated one already made, each failed template formatting an
+    error message. Keep each function type's answer per (typing context, argument types): the
+    templates answer from the types alone, and the first resolution's side effects (the
+    implementation key, an overload compiled) are kept by numba as before. A function type whose
+    templates change is a new type with an empty memo; a resolution that fails is not kept.
+    About 15 % less compile time for A*, the clearance field and checks, 7 % for the stages."""
+    from numba.core.types.functions import BaseFunction
+
+    resolve = BaseFunction.get_call_type
+    if getattr(resolve, "_eadfa_memo", False):
+        return
+
+    def get_call_type(self, context, args, kws):
+        try:
+            memo = self.__dict__.setdefault("_call_type_memo", {})
+            key = (id(context), args, tuple(sorted(kws.items())))
+            sig = memo.get(key)
+        except TypeError:  # an unhashable argument type
+            return resolve(self, context, args, kws)
+        if sig is None:
+            sig = resolve(self, context, args, kws)
+            memo[key] = sig
+        return sig
+
+    get_call_type._eadfa_memo = True
+    get_call_type.__wrapped__ = resolve
+    BaseFunction.get_call_type = get_call_type
 
 
 def sources_digest(directory: Path) -> bytes:
@@ -53,7 +129,10 @@ def _jit(fn, **options):
         return fn
     options = {**JIT_FLAGS, **options}
     cache = options.pop("cache")
-    disp = Kernel(py_func=fn, locals={}, targetoptions={"nopython": True, "boundscheck": None, **options})
+    pipeline = options.pop("pipeline_class", Compiler)
+    _memoise_call_types()
+    disp = Kernel(py_func=fn, locals={}, targetoptions={"nopython": True, "boundscheck": None, **options},
+                  pipeline_class=pipeline)
     if cache:
         disp.enable_caching()
         _stamp_with_all_kernels(disp)
@@ -67,8 +146,9 @@ def njit(fn):
 def inner(fn):
     """``njit`` for a function only kernels call: no Python entry point and no C callback
     (``no_cpython_wrapper``, ``no_cfunc_wrapper``), whose argument unboxing and boxing numba
-    otherwise generates and compiles for every function."""
-    return _jit(fn, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+    otherwise generates and compiles for every function, and no machine code of its own
+    (``_LinkOnlyLibrary``). Nothing of it is cached: each kernel that calls it is, with it."""
+    return _jit(fn, no_cpython_wrapper=True, no_cfunc_wrapper=True, cache=False, pipeline_class=_LinkOnlyCompiler)
 
 
 def helper(fn):
@@ -79,6 +159,7 @@ def helper(fn):
     visibility tests take 0.1 us each. Same machine arithmetic otherwise.
 
     Only kernels call it: it gets no Python entry point (``no_cpython_wrapper``, no C callback),
-    whose argument unboxing was a tenth of the stages' compile time. A test reaches one through a
-    kernel of its own."""
-    return _jit(fn, _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+    whose argument unboxing was a tenth of the stages' compile time, and no machine code of its own
+    (``_LinkOnlyLibrary``). A test reaches one through a kernel of its own."""
+    return _jit(fn, _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True, cache=False,
+                pipeline_class=_LinkOnlyCompiler)
