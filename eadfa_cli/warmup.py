@@ -141,19 +141,19 @@ def _control_step() -> None:
 
 
 UNITS: dict[str, Unit] = {u.name: u for u in (
-    Unit("astar", ("astar._astar_packed",), "astar", 1.8, _astar),
+    Unit("astar", ("astar._astar_packed",), "astar", 1.5, _astar),
     Unit("clearance-field", ("field.square_distance_sq",), "field", 0.65, _field),
     Unit("path-shape", ("path_stats.path_shape",), "path-shape", 0.3, _path_shape),
-    Unit("stages", ("stages.path_stage",), "stages", 2.7, _stages, ("stages.redundant_deletion", "stages.relax")),
+    Unit("stages", ("stages.path_stage",), "stages", 2.5, _stages, ("stages.redundant_deletion", "stages.relax")),
     Unit("clearance", ("geometry.point_clearance", "geometry.path_min_clearance"), "geometry", 0.7, _clearance),
-    Unit("line-of-sight", ("geometry.segment_clear", "geometry.first_clear_candidate"), "geometry", 0.35,
+    Unit("line-of-sight", ("geometry.segment_clear", "geometry.first_clear_candidate"), "geometry", 0.4,
          _line_of_sight),
     Unit("control-step", ("rollout.dwa_rollouts", "rollout.combine_footprints", "scoring.assess", "scoring.choose",
                           "world.advance", "world.obstacle_states", "world.obstacle_track", "world.obstacle_position",
                           "world.advance_warped", "world.warped_states", "world.warped_track", "world.obstacle_clock",
                           "geometry.segment_clearance", "geometry.point_clearance"),
-         "geometry", 13.0, _control_step),
-    Unit("astar-large", ("astar._astar_general",), "astar-large", 3.3, _astar_large),
+         "geometry", 11.0, _control_step),
+    Unit("astar-large", ("astar._astar_general",), "astar-large", 3.2, _astar_large),
 )}
 #: what planning needs before its optimiser chain (A*, the clearance field, the stage statistics)
 PLAN = ("astar", "clearance-field", "clearance", "path-shape")

@@ -104,3 +104,29 @@ def test_the_call_type_memo_keeps_literal_arguments_apart_and_no_failure():
         with pytest.raises(errors.TypingError):
             fnty.get_call_type(ctx, bad, {})
     assert (id(ctx), bad, ()) not in fnty.__dict__.get("_call_type_memo", {})
+
+
+TWIN = """
+import json
+import numpy as np
+from eadfa_cli.kernels.geometry import border_dist, point_clearance
+occ = np.zeros((4, 4), np.uint8)
+occ[2, 3] = 1  # the square [3, 4] x [2, 3]
+d = point_clearance(occ, 1.0, 0.0, 0.0, 2.5, 1.5, 10.0)  # a kernel that calls border_dist
+linked = [type(c.library).__name__ for c in border_dist._linked.overloads.values()]
+before = len(border_dist.overloads)
+e = border_dist(2.5, 1.5, 0.0, 0.0, 4.0, 4.0)  # from Python
+print(json.dumps([d, linked, before, len(border_dist.overloads), e]))
+"""
+
+
+def test_a_twin_compiles_link_only_for_kernels_and_with_an_entry_point_for_python(tmp_path):
+    """``border_dist`` (``twin``): a kernel's call compiles only its link-only twin; a call from
+    Python then compiles the Python entry point, and both give the distances by hand (the point
+    (2.5, 1.5) is 1.5 m from the map's border and 0.5 m off the blocked square in x and y)."""
+    r = subprocess.run([sys.executable, "-c", TWIN], capture_output=True, text=True, cwd=ROOT,
+                       env={**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}, timeout=300)
+    assert r.returncode == 0, r.stderr
+    d, linked, before, after, e = json.loads(r.stdout)
+    assert d == pytest.approx(math.sqrt(0.5), abs=1e-12) and e == 1.5
+    assert linked == ["_LinkOnlyLibrary"] and before == 0 and after == 1

@@ -1,4 +1,9 @@
-"""The one place jit flags are set. ``NUMBA_DISABLE_JIT=1`` turns every kernel into Python."""
+"""The one place jit flags are set. ``NUMBA_DISABLE_JIT=1`` turns every kernel into Python.
+
+Four decorators: ``njit`` for a kernel Python calls, ``twin`` for one that kernels call and only
+tests call from Python, ``inner`` for a function only kernels call, ``helper`` for one of those
+that allocates nothing. The last three are compiled into their callers with no machine code of
+their own (``_LinkOnlyLibrary``), which is most of what a cold start saves."""
 
 import functools
 import hashlib
@@ -130,8 +135,9 @@ def _jit(fn, **options):
     options = {**JIT_FLAGS, **options}
     cache = options.pop("cache")
     pipeline = options.pop("pipeline_class", Compiler)
+    cls = options.pop("dispatcher", Kernel)
     _memoise_call_types()
-    disp = Kernel(py_func=fn, locals={}, targetoptions={"nopython": True, "boundscheck": None, **options},
+    disp = cls(py_func=fn, locals={}, targetoptions={"nopython": True, "boundscheck": None, **options},
                   pipeline_class=pipeline)
     if cache:
         disp.enable_caching()
@@ -141,6 +147,31 @@ def _jit(fn, **options):
 
 def njit(fn):
     return _jit(fn)
+
+
+class _Twin(Kernel):
+    """A kernel's dispatcher for Python calls whose calls from other kernels go to its link-only
+    twin (``twin``)."""
+
+    _linked = None
+
+    def get_call_template(self, args, kws):
+        return self._linked.get_call_template(args, kws)
+
+    def get_overload(self, sig):  # the implementation a calling kernel links (numba's impl key)
+        return self._linked.get_overload(sig)
+
+
+def twin(fn):
+    """``njit`` for a function that kernels call and that only tests or scripts call from Python:
+    a call from Python compiles and caches it as ``njit`` does, and a call from a kernel compiles
+    it as ``inner`` (no wrappers, no machine code of its own, linked into the caller). In a
+    command only the kernels call it, so only the second compiles. The two are the same source
+    and the same flags otherwise."""
+    disp = _jit(fn, dispatcher=_Twin)
+    if isinstance(disp, _Twin):
+        disp._linked = inner(fn)
+    return disp
 
 
 def inner(fn):

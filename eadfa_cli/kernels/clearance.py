@@ -8,11 +8,11 @@ import math
 
 import numpy as np
 
-from ._jit import inner, njit
+from ._jit import inner, twin
 from .geometry import point_box_dist
 
 
-@njit
+@twin
 def field_clearance(field, res, ox, oy, px, py, cap):
     """``min(cap, a lower bound of the distance from (px, py) to the nearest blocked square or
     the border)`` from the clearance field (``maps.clearance_field``, exact at cell centres).
@@ -77,7 +77,7 @@ def nearby_blocked_squares(occ, res, ox, oy, px, py, reach, max_count):
     return out[:m], m
 
 
-@njit
+@twin
 def local_squares(occ, res, ox, oy, x, y, v_abs, n, dt, cap, max_list, limit):
     """The static squares (row runs, ``nearby_blocked_squares``) a rollout from (x, y) at speeds
     up to ``v_abs`` can meet below ``cap``, gathered out to ``limit`` at most (``gather_limit``).
@@ -93,7 +93,7 @@ def local_squares(occ, res, ox, oy, x, y, v_abs, n, dt, cap, max_list, limit):
     return near, m, reach
 
 
-@njit
+@twin
 def poses_half_side(x, y, v_abs, dt, n, offsets, step_abs):
     """The half side of a box round (x, y) that holds every pose of every cover circle of n
     rollout steps at speeds up to ``v_abs`` (``step_abs`` = v_abs * dt): each circle lies within
@@ -105,7 +105,7 @@ def poses_half_side(x, y, v_abs, dt, n, offsets, step_abs):
     return half
 
 
-@njit
+@twin
 def gather_limit(x, y, half, near_ub, cap):
     """How far from the centre c = (x, y) of a box of half side ``half`` a square can lie and still be
     kept by ``_prune`` for it: ``u + r``, with ``u = min(cap, near_ub + r) + tol`` and ``r`` the
@@ -120,7 +120,7 @@ def gather_limit(x, y, half, near_ub, cap):
     return (u + r) * (1.0 + 1e-9) + tol
 
 
-@njit
+@twin
 def squares_clearance(sq, px, py, best):
     """``min(best, distance to the nearest square of sq)`` on squared distances."""
     best2 = best * best
@@ -135,7 +135,7 @@ def squares_clearance(sq, px, py, best):
     return math.sqrt(best2) if found else best
 
 
-@njit
+@twin
 def nearby_dynamic(px, py, reach, horizon, dyn, dyn_mode):
     """The moving squares of ``dyn`` (``layouts.OBSTACLE_STATE``) that can come within ``reach``
     of (px, py) over ``horizon`` seconds (mode 2, each half side growing by ``grow`` per second;
@@ -162,7 +162,7 @@ def nearby_dynamic(px, py, reach, horizon, dyn, dyn_mode):
     return out[:m]
 
 
-@njit
+@twin
 def dynamic_clearance(px, py, t, dyn, cap):
     """``min(cap, distance to the nearest obstacle of dyn)`` (rows x, y, vx, vy, half side, disc as
     ``nearby_dynamic`` writes them), each centre moved by velocity * t; a disc's distance is the
@@ -194,7 +194,7 @@ def _rounding_slack(j, x, step_abs):
     return 1e-15 * j * (abs(x) + (j + 2) * step_abs + 1.0)
 
 
-@njit
+@twin
 def _pose_box(px, py, nv, iv_lo, iv_hi, slack_x, slack_y, w0, w1):
     """A box (xlo, xhi, ylo, yhi) holding pose j of every candidate with a turn rate index in
     [w0, w1) (w-major: candidate (iv, iw) at ``iw*nv + iv``), from 2 (w1 - w0) of them.
@@ -217,7 +217,7 @@ def _pose_box(px, py, nv, iv_lo, iv_hi, slack_x, slack_y, w0, w1):
     return xlo - slack_x, xhi + slack_x, ylo - slack_y, yhi + slack_y
 
 
-@njit
+@twin
 def field_upper(field, res, ox, oy, px, py):
     """An upper bound of the distance from (px, py) to the nearest blocked square or the border:
     ``field[c] + |p - centre(c)|`` for the cell c that holds p (the distance is 1-Lipschitz and
@@ -230,7 +230,7 @@ def field_upper(field, res, ox, oy, px, py):
     return field[r, c] + math.hypot(px - (ox + (c + 0.5) * res), py - (oy + (r + 0.5) * res))
 
 
-@njit
+@twin
 def _prune(sq, m, xlo, xhi, ylo, yhi, cap, out, near_ub, d2s):
     """The boxes among sq[:m] (rows x0, y0, x1, y1) that can be the nearest one, at a distance
     below ``cap``, to some point of the box [xlo, xhi] x [ylo, yhi]: their indices in
@@ -300,7 +300,7 @@ def nearest_boxes_group(sq, m, xlo, xhi, ylo, yhi, cap, keep, near_ub, d2s, px, 
             b2[i] = d2 if d2 < b2[i] else b2[i]
 
 
-@njit
+@twin
 def sqrt_le_bound(r):
     """The largest float z >= 0 with ``sqrt(z) <= r``, so that ``sqrt(z) <= r`` exactly when
     ``z <= sqrt_le_bound(r)`` for every float z >= 0 (sqrt is correctly rounded, hence monotone).

@@ -13,7 +13,7 @@ caller).
 
 import math
 
-from ._jit import helper, inner, njit
+from ._jit import helper, inner, njit, twin
 
 
 @helper
@@ -33,7 +33,7 @@ def point_box_dist(px, py, x0, y0, x1, y1):
     return math.sqrt(dx * dx + dy * dy)
 
 
-@njit
+@twin
 def point_segment_dist(px, py, ax, ay, bx, by):
     """Distance from point p to segment a-b (a = b: to the point)."""
     vx = bx - ax
@@ -49,7 +49,7 @@ def point_segment_dist(px, py, ax, ay, bx, by):
     return math.sqrt(qx * qx + qy * qy)
 
 
-@njit
+@twin
 def segment_hits_box(ax, ay, bx, by, x0, y0, x1, y1):
     """Does segment a-b meet the closed box? Liang-Barsky clipping (p, q are its p_k, q_k)."""
     t0 = 0.0
@@ -83,7 +83,7 @@ def segment_hits_box(ax, ay, bx, by, x0, y0, x1, y1):
     return True
 
 
-@njit
+@twin
 def segment_box_dist(ax, ay, bx, by, x0, y0, x1, y1):
     """Distance between segment a-b and a box: 0 if they meet, else a vertex-to-edge minimum."""
     if segment_hits_box(ax, ay, bx, by, x0, y0, x1, y1):
@@ -101,7 +101,7 @@ def segment_box_dist(ax, ay, bx, by, x0, y0, x1, y1):
     return e if e < d else d
 
 
-@njit
+@twin
 def border_dist(px, py, ox, oy, width, height):
     """Distance from a point to the outside of the map rectangle (0 when outside):
     ``max(min(px - ox, ox + width - px, py - oy, oy + height - py), 0.0)``."""

@@ -38,7 +38,7 @@ import math
 
 import numpy as np
 
-from ._jit import inner, njit
+from ._jit import inner, njit, twin
 from .clearance import (
     _pose_box,
     _prune,
@@ -56,7 +56,7 @@ from .geometry import border_dist
 from .layouts import CANDIDATE
 
 
-@njit
+@twin
 def window_samples(cur, lim_lo, lim_hi, acc, dt, step, max_samples=0):
     """Samples of one window axis (speed or turn rate), ascending; see the module docstring.
     ``max_samples`` <= 0: no bound."""
@@ -87,13 +87,13 @@ def window_samples(cur, lim_lo, lim_hi, acc, dt, step, max_samples=0):
     return out
 
 
-@njit
+@twin
 def n_poses(predict_time, dt):
     """Rollout poses after the current one: ``round(predict_time/dt)``, at least 1."""
     return max(1, int(math.floor(predict_time / dt + 0.5)))
 
 
-@njit
+@twin
 def turn_poses(w, dt, n, max_turn):
     """The poses a rollout turning at ``w`` is followed for: n, or fewer when it would turn more
     than ``max_turn`` (rad; <= 0: no limit) over them."""

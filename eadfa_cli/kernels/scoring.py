@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from ._jit import inner, njit
+from ._jit import inner, njit, twin
 from .world import wrap_angle
 
 
@@ -98,7 +98,7 @@ def _cap_speed(cands, reason, cap, why):
             reason[i] = why
 
 
-@njit
+@twin
 def _face_goal(cands, reason, err, horizon):
     """Near the Target with the local goal ``err`` (rad, signed) off the heading: of the admissible
     candidates, only those at the window's slowest speed that turn toward the local goal at least

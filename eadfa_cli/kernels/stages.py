@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from ._jit import helper, njit
+from ._jit import helper, njit, twin
 from .geometry import axis_excess, border_dist, segment_box_dist
 
 
@@ -305,7 +305,7 @@ def _bound_fails_at_witness(field, res, ox, oy, ax, ay, bx, by, d_th, witness_co
     return _bound_fails_near(field, res, ox, oy, ax, ay, bx, by, d_th, t)
 
 
-@njit
+@twin
 def _clear_with_witness(occ, field, res, ox, oy, ax, ay, bx, by, d_th, witness):
     """``geometry.segment_clear(occ, field, res, ox, oy, ax, ay, bx, by, d_th)``, trying ``witness``
     = [col, row] (-1: none) before any scan, and updating it (``_clear_near_corner``)."""

@@ -9,11 +9,11 @@ import math
 
 import numpy as np
 
-from ._jit import inner, njit
+from ._jit import inner, njit, twin
 from .geometry import border_dist, point_box_dist, point_clearance, point_segment_dist, segment_box_dist
 
 
-@njit
+@twin
 def wrap_angle(a):
     """``a`` wrapped into [-pi, pi) (rad)."""
     return a - 2.0 * math.pi * math.floor((a + math.pi) / (2.0 * math.pi))
@@ -115,7 +115,7 @@ def _inside_polygon(poly, px, py):
     return inside
 
 
-@njit
+@twin
 def polygon_box_dist(poly, x0, y0, x1, y1):
     """Distance between a simple polygon (n, 2) and a box; 0 when they overlap (an edge meets
     the box, or the box lies inside the polygon)."""
@@ -228,7 +228,7 @@ def footprint_gaps(occ, res, ox, oy, radius, vertices, inscribed, x, y, theta, d
     return gap_static, gap_dynamic
 
 
-@njit
+@twin
 def obstacle_near(dyn, x, y, radius):
     """Is an obstacle that is moving now closer to (x, y) than ``radius`` plus its half side? One
     that has stopped (or not yet started) does not count: waiting for it to pass means nothing."""
