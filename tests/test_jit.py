@@ -130,3 +130,19 @@ def test_a_twin_compiles_link_only_for_kernels_and_with_an_entry_point_for_pytho
     d, linked, before, after, e = json.loads(r.stdout)
     assert d == pytest.approx(math.sqrt(0.5), abs=1e-12) and e == 1.5
     assert linked == ["_LinkOnlyLibrary"] and before == 0 and after == 1
+
+
+def test_a_plugins_own_numba_kernel_can_call_the_geometry_kernels():
+    """A plugin's loop compiled with plain ``numba.njit`` (docs/plugins.md) calls a twin
+    (``border_dist``) and a kernel (``segment_box_dist``): 1.5 m to the border plus 1.0 m
+    between the segment and the box."""
+    import numba
+
+    from eadfa_cli.kernels.geometry import border_dist, segment_box_dist
+
+    @numba.njit(cache=False)
+    def plugin_loop(x):
+        return border_dist(x, 1.5, 0.0, 0.0, 4.0, 4.0) + segment_box_dist(0.0, 0.0, 1.0, 0.0, 2.0, -1.0, 3.0, 1.0)
+
+    assert plugin_loop(2.5) == pytest.approx(2.5, abs=1e-12)
+    assert border_dist(2.5, 1.5, 0.0, 0.0, 4.0, 4.0) == 1.5
