@@ -14,7 +14,7 @@ import sys
 import pytest
 from conftest import ROOT
 
-from eadfa_cli.kernels import _jit, geometry  # noqa: F401  (decorating the kernels installs the memo)
+from eadfa_cli.kernels import _jit
 
 pytestmark = pytest.mark.skipif(bool(_jit.config.DISABLE_JIT), reason="numba's JIT is disabled")
 

@@ -39,7 +39,7 @@ class _LinkOnlyLibrary(JITCodeLibrary):
 
     The kernel's module is optimised at the same level with the helpers in it, as before (numba
     links every helper's module into its caller and optimises the whole); no floating-point
-    flag changes, so the arithmetic is the same (``tests/test_warmup.py`` compares)."""
+    flag changes, so the arithmetic is the same (``tests/test_jit.py``)."""
 
     def _optimize_final_module(self):
         pass  # the kernel that links this module optimises it with its own
@@ -103,6 +103,10 @@ def _memoise_call_types() -> None:
     BaseFunction.get_call_type = get_call_type
 
 
+if not config.DISABLE_JIT:
+    _memoise_call_types()
+
+
 def sources_digest(directory: Path) -> bytes:
     """A digest of every ``*.py`` file in ``directory`` (names and contents)."""
     h = hashlib.sha256()
@@ -136,9 +140,8 @@ def _jit(fn, **options):
     cache = options.pop("cache")
     pipeline = options.pop("pipeline_class", Compiler)
     cls = options.pop("dispatcher", Kernel)
-    _memoise_call_types()
     disp = cls(py_func=fn, locals={}, targetoptions={"nopython": True, "boundscheck": None, **options},
-                  pipeline_class=pipeline)
+               pipeline_class=pipeline)
     if cache:
         disp.enable_caching()
         _stamp_with_all_kernels(disp)
