@@ -98,9 +98,10 @@ def poses_half_side(x, y, v_abs, dt, n, offsets, step_abs):
     """The half side of a box round (x, y) that holds every pose of every cover circle of n
     rollout steps at speeds up to ``v_abs`` (``step_abs`` = v_abs * dt): each circle lies within
     v_abs*dt*n + its offset from the robot's origin (``offsets``, m) of (x, y), plus rounding."""
-    half = v_abs * dt * n * (1.0 + 1e-9) + 1e-9 + 2.0 * _rounding_slack(n, abs(x) + abs(y), step_abs)
+    travel = v_abs * dt * n * (1.0 + 1e-9) + 1e-9
+    half = travel + 2.0 * _rounding_slack(n, abs(x) + abs(y), step_abs)
     for c in range(offsets.shape[0]):
-        half = max(half, v_abs * dt * n * (1.0 + 1e-9) + 1e-9 + offsets[c] * (1.0 + 1e-9)
+        half = max(half, travel + offsets[c] * (1.0 + 1e-9)
                    + 2.0 * _rounding_slack(n, abs(x) + abs(y) + offsets[c], step_abs))
     return half
 

@@ -33,7 +33,7 @@ def point_box_dist(px, py, x0, y0, x1, y1):
     return math.sqrt(dx * dx + dy * dy)
 
 
-@twin
+@njit
 def point_segment_dist(px, py, ax, ay, bx, by):
     """Distance from point p to segment a-b (a = b: to the point)."""
     vx = bx - ax
@@ -49,7 +49,7 @@ def point_segment_dist(px, py, ax, ay, bx, by):
     return math.sqrt(qx * qx + qy * qy)
 
 
-@twin
+@njit
 def segment_hits_box(ax, ay, bx, by, x0, y0, x1, y1):
     """Does segment a-b meet the closed box? Liang-Barsky clipping (p, q are its p_k, q_k)."""
     t0 = 0.0
