@@ -13,6 +13,11 @@ machine load. The figure is CPU time per step (``time.process_time``), the media
 repeats; the ratio is subject / reference. The table also shows the work per step: candidates
 (median and maximum against the window's bound, ``v_samples * w_samples``), poses per rollout,
 cover circles, and their product, the circle-poses whose clearance a step computes.
+
+A second set of rows replays the same Jackal states with the paper robot's rollout count (5 speeds
+x 11 turn rates, ``EQUAL_SAMPLES``; the robot file keeps its own): the same number of rollouts on
+a map twenty times finer, so that ratio shows what the map's resolution and the footprint cost,
+apart from how many rollouts the robot file asks for.
 """
 
 from __future__ import annotations
@@ -27,12 +32,13 @@ REFERENCE = ("paper-30x30-s2", [])
 SUBJECTS = [("clutter", ["scene.seed=1000"]), ("clutter", ["scene.seed=1001"]), ("clutter", ["scene.seed=1002"])]
 PLANNERS = ("ea-dfa+", "ea-dfa", "dwa")
 TARGET = 2.0  # issue 13: a Jackal step costs at most 2x a paper step
+EQUAL_SAMPLES = {"v_samples": 5, "w_samples": 11}  # the paper robot's window at paper-30x30-s2: 55
 
 
 class _Replay:
     """One recorded run, ready to replay its control steps."""
 
-    def __init__(self, name: str, sets: list[str], planner: str):
+    def __init__(self, name: str, sets: list[str], planner: str, replay: dict | None = None):
         import numpy as np
 
         from eadfa_cli.local_planner import LocalPlanner
@@ -48,15 +54,19 @@ class _Replay:
         obs = recorded_obstacles(rec, scn)
         self.label = name + (f" {sets[0].split('=')[1]}" if sets else "")
         self.outcome = result.metrics.outcome
-        self.planner = LocalPlanner(scn.local_planner, scn.robot, grid)
+        lp = scn.local_planner.model_copy(update=replay) if replay else scn.local_planner
+        if replay:
+            self.label += f" at {lp.v_samples} x {lp.w_samples}"
+        self.planner = LocalPlanner(lp, scn.robot, grid)
         self.states = [step_state(rec, k) for k in range(len(s))]
         self.dyn = [obs.states(float(t)) for t in s["t"]]
         self.goals = list(zip(s["goal_x"].tolist(), s["goal_y"].tolist()))
         self.rhos = list(zip(s["rho_x"].tolist(), s["rho_y"].tolist()))
         self.target = tuple(scn.goal)
-        lp = scn.local_planner
         self.bound = lp.v_samples * lp.w_samples
         self.n_cand = np.asarray(s["n_cand"])
+        if replay:  # the candidates of the replayed window, not of the recorded run's
+            self.n_cand = np.asarray([len(self.planner.rollouts(st, d)[0]) for st, d in zip(self.states, self.dyn)])
         self.poses = max(1, round(lp.predict_time / lp.dt))
         self.circles = len(self.planner.circles)
         self.res = grid.res
@@ -96,6 +106,7 @@ def run(quick: bool, out: dict) -> list[Table]:
     for planner in planners:
         ref = _Replay(*REFERENCE, planner)
         subs = [_Replay(name, sets, planner) for name, sets in subjects]
+        subs += [_Replay(name, sets, planner, EQUAL_SAMPLES) for name, sets in subjects]
         for r in (ref, *subs):
             r.once()  # warm: compiled kernels, caches
         times: dict[int, list[float]] = {i: [] for i in range(len(subs) + 1)}
@@ -112,11 +123,17 @@ def run(quick: bool, out: dict) -> list[Table]:
         for i, r in enumerate(subs, start=1):
             s = statistics.median(times[i])
             table.rows.append(r.row(planner, s, ref_s))
-            ratios.setdefault(planner, []).append(s / ref_s)
-    for planner, rs in ratios.items():
+            key = "equal" if i > len(subjects) else "own"
+            ratios.setdefault(key, {}).setdefault(planner, []).append(s / ref_s)
+    for planner, rs in ratios["own"].items():
         table.notes.append(f"{planner}: a Jackal step on 0.05 m clutter costs {statistics.median(rs):.2f}× a "
                            f"paper-30x30-s2 step (median over {len(rs)} fields; target ≤ {TARGET:g}×)")
+    n_eq = EQUAL_SAMPLES["v_samples"] * EQUAL_SAMPLES["w_samples"]
+    for planner, rs in ratios["equal"].items():
+        table.notes.append(f"{planner}: with the paper robot's {n_eq} rollouts, a Jackal step on 0.05 m clutter "
+                           f"costs {statistics.median(rs):.2f}× a paper-30x30-s2 step (the same states replayed)")
     table.notes.append("candidates never exceed the sample bound when 'max' ≤ 'sample bound'; the paper robot's "
                        "window is bounded by its resolutions (v_res, w_res) before the counts")
-    out["ratios"] = {p: statistics.median(r) for p, r in ratios.items()}
+    out["ratios"] = {p: statistics.median(r) for p, r in ratios["own"].items()}
+    out["ratios_equal_samples"] = {p: statistics.median(r) for p, r in ratios["equal"].items()}
     return [table]
