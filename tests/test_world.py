@@ -188,6 +188,32 @@ def test_contacts_are_counted_on_entering_and_tagged_moving_or_standing():
     assert events[0]["t"] == pytest.approx(0.2)
 
 
+def test_a_contact_with_a_moving_obstacle_names_it():
+    from eadfa_cli.config import Scenario
+    from eadfa_cli.loading import load_scenario
+    from eadfa_cli.sim import simulate
+    from eadfa_cli.types import Grid
+
+    occ = np.ones((5, 16), np.uint8)
+    occ[1:4, 1:15] = 0  # a corridor 3 m wide, y 1-4
+    data = load_scenario(None, ["planner=dwa"])[0].model_dump()
+    # the robot, too slow to get out of the way (2 cm/s), heads for the corridor's far end;
+    # "runner" drives along the corridor's centre line into it; "parked" stands in the far corner
+    data["robot"]["v_max"] = 0.02
+    data.update(start=[12.5, 2.5], goal=[1.5, 2.5], obstacles=[
+        {"name": "parked", "kind": "linear", "start": [1.6, 1.6], "velocity": [0.0, 0.0]},
+        {"name": "runner", "kind": "linear", "start": [3.0, 2.5], "velocity": [0.5, 0.0], "stop_at": [15.0, 2.5]}])
+    data["sim"]["max_time"] = 40.0
+    data["sim"]["stop_on_collision"] = True
+    res = simulate(Scenario.model_validate(data), Grid(occ=occ, res=1.0))
+    hits = [e for e in res.events if e["kind"] == "dynamic"]
+    assert res.metrics.collisions.dynamic == 1 and hits[0]["obstacle"] == "runner"
+    # no moving obstacle, no name: a static contact carries none
+    cc = ContactCounter(moving_threshold=0.05)
+    events = cc.update(0.1, 0.0, 0.0, 0.3, -0.1, -0.1, lambda: "a")
+    assert [e.get("obstacle") for e in events] == [None, "a"]
+
+
 def test_only_an_obstacle_that_is_moving_pauses_the_clocks():
     from eadfa_cli.kernels.world import obstacle_near
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from ..metrics import Contacts
 
 
@@ -17,8 +19,10 @@ class ContactCounter:
     def in_contact(self) -> bool:
         return self.touching["static"] or self.touching["dynamic"]
 
-    def update(self, t: float, x: float, y: float, v: float, gap_static: float, gap_dynamic: float) -> list[dict]:
-        """The robot at (x, y) moving at v after the step ending at time t: the new events."""
+    def update(self, t: float, x: float, y: float, v: float, gap_static: float, gap_dynamic: float,
+               touched: Callable[[], str | None] | None = None) -> list[dict]:
+        """The robot at (x, y) moving at v after the step ending at time t: the new events.
+        ``touched``: names the moving obstacle a new dynamic contact is with (its ``obstacle``)."""
         events = []
         c = self.counts
         for kind, gap in (("static", gap_static), ("dynamic", gap_dynamic)):
@@ -31,6 +35,9 @@ class ContactCounter:
                     moving = v >= self.moving_threshold
                     c = Contacts(c.static, c.dynamic + 1, c.dynamic_moving + moving, c.dynamic_standing + (not moving))
                     ev["robot"] = "moving" if moving else "standing"
+                    name = touched() if touched is not None else None
+                    if name is not None:
+                        ev["obstacle"] = name
                 events.append(ev)
             self.touching[kind] = now
         self.counts = c

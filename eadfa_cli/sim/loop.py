@@ -137,7 +137,7 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
             ev = watch.stuck_event(t, x, y, gap_static, gap_dynamic, stepper.dyn, robot.safety_distance)
             if ev is not None:
                 events.append(ev)
-        events += contacts.update(t, x, y, stepper.v, gap_static, gap_dynamic)
+        events += contacts.update(t, x, y, stepper.v, gap_static, gap_dynamic, stepper.touched)
         if sim.stop_on_collision and contacts.in_contact:
             outcome = "collision"
             break

@@ -96,6 +96,19 @@ class Stepper:
         self.steps = i + 1
         return gap_static, gap_dynamic
 
+    def touched(self) -> str | None:
+        """The moving obstacle nearest the robot's footprint now, by name (the one a dynamic contact
+        is with; of two at the same gap, the first); None when there is none."""
+        from ..kernels.world import footprint_gaps
+
+        best, name = math.inf, None
+        for k in range(len(self.dyn)):
+            _, gap = footprint_gaps(*self.map_args, *self.shape_args, self.x, self.y, self.theta, self.dyn[k:k + 1],
+                                    self.poly_buf)
+            if gap < best:
+                best, name = gap, self.obstacles.names[k]
+        return name
+
     def filled(self) -> np.ndarray:
         """The record of the steps taken."""
         return self.record[:self.steps].copy()
