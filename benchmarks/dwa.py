@@ -37,7 +37,8 @@ window = one(WINDOW, v_min=0.0, v_max=0.8, w_max=0.698, a_v=0.2, a_w=0.873, v_re
              v_samples=21, w_samples=41, dt=0.1, predict_time=3.0, max_turn=0.0, gap_cap=5.0, max_squares=4096)
 field = np.full(occ.shape, 1.0)
 circles = np.array([[0.0, 0.0, 0.4]])
-args = (occ, field, 1.0, 0.0, 0.0, window, circles, 9.5, 11.5, 0.3, 0.4, 0.0, np.zeros(0, OBSTACLE_STATE), 2, False)
+args = (occ, field, 1.0, 0.0, 0.0, window, circles, 9.5, 11.5, 0.3, 0.4, 0.0, np.zeros(0, OBSTACLE_STATE), 2, False,
+        np.zeros((0, 1, 2)))
 t1 = time.perf_counter()
 dwa_rollouts(*args)
 t2 = time.perf_counter()
@@ -106,18 +107,20 @@ def timed_batches(fn, runs: int, target_s: float = 0.03) -> Timing:
 
 def call_floor(kargs, nc: int, n: int, runs: int) -> dict:
     """What a call costs before any rollout work, at the kernel's own arguments: numba's dispatch
-    of the 15 arguments (a kernel returning one float), and that plus allocating and returning
+    of the 16 arguments (a kernel returning one float), and that plus allocating and returning
     outputs shaped like ``dwa_rollouts``' (the candidates, no trajectories)."""
     from numba import njit
 
     from eadfa_cli.kernels.layouts import CANDIDATE
 
     @njit(cache=False)
-    def dispatch_only(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c, dyn, dyn_mode, want_traj):
+    def dispatch_only(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c, dyn, dyn_mode, want_traj,
+                      future):
         return x
 
     @njit(cache=False)
-    def with_outputs(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c, dyn, dyn_mode, want_traj):
+    def with_outputs(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c, dyn, dyn_mode, want_traj,
+                    future):
         return np.empty(nc, CANDIDATE), np.empty((0, n + 1, 3))
 
     dispatch_only(*kargs)
@@ -215,7 +218,7 @@ def run(quick: bool, out: dict) -> list[Table]:
             # no turn limit and always the exact list of squares: the numpy twin computes exact clearances
             window = one(WINDOW, **p, v_samples=0, w_samples=0, max_turn=0.0, gap_cap=cap - radius,
                          max_squares=MAX_SQUARES)
-            kargs = (occ, field, 1.0, 0.0, 0.0, window, circles, x, y, th, v_c, w_c, dyn, 2, False)
+            kargs = (occ, field, 1.0, 0.0, 0.0, window, circles, x, y, th, v_c, w_c, dyn, 2, False, np.zeros((0, 1, 2)))
             cols5 = [np.ascontiguousarray(dyn[f]) for f in ("x", "y", "vx", "vy", "half")]
             nargs = (squares, occ.shape, 1.0, 0.0, 0.0, x, y, th, v_c, w_c, p["v_min"], p["v_max"], p["w_max"],
                      p["a_v"], p["a_w"], p["v_res"], p["w_res"], p["dt"], p["predict_time"], radius, cap, *cols5, 2)

@@ -143,12 +143,14 @@ class LocalPlanner:
                            walls_only_oncoming=False)
         self.predictor = predictor_of(cfg)
         self.dyn_mode = int(self.predictor.mode)
+        moving = self.dyn_mode in (2, 3)  # a prediction that moves the squares
         # braking for the walls alone needs rollouts that see the squares move (a prediction)
-        self.scoring[0]["walls_only_oncoming"] = not cfg.brake_for_oncoming and self.dyn_mode == 2
+        self.scoring[0]["walls_only_oncoming"] = not cfg.brake_for_oncoming and moving
         # a prediction AND the square where it stands now (``present``; predictive_footprints =
         # "both", ours): a prediction sees a square that moves away as gone, though a scripted
         # square may turn round or stop (docs/design/local-planner.md)
-        self.both_footprints = self.dyn_mode == 2 and bool(self.predictor.present)
+        self.both_footprints = moving and bool(self.predictor.present)
+        self._no_table = np.zeros((0, 1, 2))  # the kernel's ``future`` outside mode 3
         self.map_args = (grid.occ, float(grid.res), float(grid.origin[0]), float(grid.origin[1]))
         self._ctx_base = (cfg.safety_form, self.d_sat, self.footprint.inscribed)
 
@@ -172,11 +174,31 @@ class LocalPlanner:
         dyn = self.predictor.states(dyn)
         window = self.window if window is None else window
         args = (occ, self.field, res, ox, oy, window, self.circles, x, y, th, v, w, dyn)
-        cands, traj = self._rollout(*args, self.dyn_mode, want_traj)
+        table = self._no_table
+        if self.dyn_mode == 3:
+            from .kernels.rollout import n_poses
+
+            dt = float(window[0]["dt"])
+            times = np.arange(n_poses(float(window[0]["predict_time"]), dt) + 1) * dt  # pose j at j * dt, as there
+            table = self.predictor.centres(dyn, times) if len(dyn) else np.zeros((0, len(times), 2))
+            table = np.ascontiguousarray(table, dtype=np.float64)
+            if table.shape != (len(dyn), len(times), 2):
+                raise PluginError(f"predictor {self.cfg.predictor!r}: centres() returned shape {table.shape}, "
+                                  f"not {(len(dyn), len(times), 2)}")
+        cands, traj = self._rollout(*args, self.dyn_mode, want_traj, table)
         if self.both_footprints and len(dyn):
-            present, _ = self._rollout(*args, 1, False)
+            present, _ = self._rollout(*args, 1, False, self._no_table)
             self._combine(cands, present)
         return cands, traj
+
+    def begin(self, obstacles) -> None:
+        """A run starts among ``obstacles`` (``obstacles.MovingObstacles``): the predictor's hook."""
+        self.predictor.begin(obstacles)
+
+    def observe(self, t: float, dyn: np.ndarray) -> None:
+        """A control step at time ``t`` (s) with the squares as sensed (``dyn``), before its
+        rollouts: the predictor's hook (it may be called more than once for one step)."""
+        self.predictor.observe(t, dyn)
 
     def _score(self, cands, state, goal, target, dyn, rho_point):
         """The scorer's two kernels around the Python parts (third-party terms, the weighting):

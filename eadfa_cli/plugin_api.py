@@ -223,14 +223,21 @@ class Metric(Plugin):
 class Predictor(Plugin):
     """Base of ``predictor`` plugins: how the control step's rollouts foresee the moving squares.
 
-    The rollout kernel moves every square it is given, at pose j (time t_j), in one of three ways,
+    The rollout kernel moves every square it is given, at pose j (time t_j), in one of four ways,
     ``mode``: 0 not at all (the squares are ignored), 1 where it stands now, 2 at constant
-    velocity (centre + velocity * t_j), its half side grown by its ``grow`` field * t_j.
-    ``present``: with mode 2, a square also blocks where it stands now (the union of both
-    footprints). ``states(dyn)`` returns the squares (``layouts.OBSTACLE_STATE``, as sensed at
-    this step) the kernel should extrapolate: the built-ins return them as they are or with
-    ``grow`` set; a plugin may change velocities or sizes (a copy: never write into ``dyn``).
+    velocity (centre + velocity * t_j), 3 along a predicted trajectory (the centres
+    ``centres(dyn, times)`` returns); in modes 2 and 3 its half side is grown by its ``grow``
+    field * t_j. ``present``: with mode 2 or 3, a square also blocks where it stands now (the
+    union of both footprints). ``states(dyn)`` returns the squares (``layouts.OBSTACLE_STATE``, as
+    sensed at this step) the kernel should extrapolate: the built-ins return them as they are or
+    with ``grow`` set; a plugin may change velocities or sizes (a copy: never write into ``dyn``).
     What the squares really do is the simulation's business (``obstacles.py``, ``sim.motion_*``).
+
+    Two hooks tell a predictor where it is: ``begin(obstacles)`` when a run starts (the run's
+    ``obstacles.MovingObstacles``, what the squares will really do: only a predictor that stands
+    for perfect knowledge, such as the built-in ``truth``, should read it), and
+    ``observe(t, dyn)`` at each control step before its rollouts (time in s, the squares as
+    sensed; it may come more than once for one step).
     """
 
     plugin_kind: ClassVar[str] = "predictor"
@@ -239,6 +246,17 @@ class Predictor(Plugin):
 
     def states(self, dyn: np.ndarray) -> np.ndarray:
         return dyn
+
+    def begin(self, obstacles) -> None:  # noqa: B027  (a hook: most predictors need nothing)
+        pass
+
+    def observe(self, t: float, dyn: np.ndarray) -> None:  # noqa: B027
+        pass
+
+    def centres(self, dyn: np.ndarray, times: np.ndarray) -> np.ndarray:
+        """Mode 3: the predicted centre (m) of each square of ``dyn`` (as ``states`` returned
+        them) at each of ``times`` (s from now; ``times[0]`` is 0): shape (len(dyn), len(times), 2)."""
+        raise NotImplementedError(f"{type(self).__name__} has mode {self.mode}; only mode 3 predicts centres")
 
 
 class Recovery(Plugin):

@@ -64,7 +64,7 @@ def test_rollout_sees_a_disc_by_its_radius():
     circles = np.array([[0.0, 0.0, 0.4]])
     for disc, want in ((True, math.hypot(3.0, 0.5) - 0.9), (False, 3.0 - 0.5 - 0.4)):
         cands, _ = dwa_rollouts(OPEN, field, 1.0, 0.0, 0.0, window, circles, 2.0, 5.0, 0.0, 0.0, 0.0,
-                                state(5.0, 5.5, 0.5, disc), 1, False)
+                                state(5.0, 5.5, 0.5, disc), 1, False, np.zeros((0, 1, 2)))
         assert len(cands) == 1 and cands[0]["v"] == 0.0
         assert cands[0]["dynamic_gap"] == pytest.approx(want, abs=1e-12)
 

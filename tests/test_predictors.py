@@ -84,3 +84,97 @@ def test_perturbed_motion_keeps_the_path_but_not_the_timing():
     rates = np.diff(warp[0, :, 1]) / 2.0
     assert np.all((rates == 0.0) | ((rates >= 0.5) & (rates <= 1.5))) and (rates == 0.0).any()
     assert along[-1] == pytest.approx(0.5 * np.interp(59.5, warp[0, :, 0], warp[0, :, 1]))  # d = speed * tau
+
+
+def test_truth_sees_a_square_stop_where_constant_velocity_sees_it_come_on():
+    from eadfa_cli.config import ObstacleConfig
+
+    # the robot (radius 0.4) stands at (5, 10); a square of side 0.8 drives at it from (7.5, 10)
+    # at 0.5 m/s and stops at (6.5, 10) after 2 s. Rollout (0, 0) over 3 s, least gap to it:
+    # truth 6.5 - 0.4 - 5 - 0.4 = 0.7 m; constant velocity 7.5 - 1.5 - 0.4 - 5.4 = 0.2 m
+    line = [ObstacleConfig(kind="linear", start=(7.5, 10.0), velocity=(-0.5, 0.0), stop_at=(6.5, 10.0))]
+    obstacles = build_obstacles(line, 0, False, 0, 0)
+
+    def gap(t, **lp):
+        planner = LocalPlanner(LocalPlannerConfig(**lp), RobotConfig(), open_grid())
+        planner.begin(obstacles)
+        dyn = obstacles.states(t)
+        planner.observe(t, dyn)
+        cands, _ = planner.rollouts((5.0, 10.0, 0.0, 0.0, 0.0), dyn)
+        return float(cands[(cands["v"] == 0.0) & (cands["w"] == 0.0)][0]["dynamic_gap"])
+
+    assert gap(0.0, predictor="truth") == pytest.approx(0.7)
+    assert gap(0.0, predictor="constant-velocity") == pytest.approx(0.2)
+    assert gap(1.0, predictor="truth") == pytest.approx(0.7)  # at 7.0 now, still stopping at 6.5
+    assert gap(1.0, predictor="constant-velocity") == pytest.approx(-0.3)  # 7.0 - 1.5 = 5.5: overlaps the robot
+    # the present footprint counts too (the truth's default, as constant velocity's): a square
+    # moving away from 5.9 at 0.5 m/s is seen where it stands, 0.1 m off
+    away = build_obstacles([ObstacleConfig(kind="linear", start=(5.9, 10.0), velocity=(0.5, 0.0))], 0, False, 0, 0)
+    planner = LocalPlanner(LocalPlannerConfig(predictor="truth"), RobotConfig(), open_grid())
+    planner.begin(away)
+    planner.observe(0.0, away.states(0.0))
+    cands, _ = planner.rollouts((5.0, 10.0, 0.0, 0.0, 0.0), away.states(0.0))
+    assert float(cands[(cands["v"] == 0.0) & (cands["w"] == 0.0)][0]["dynamic_gap"]) == pytest.approx(0.1)
+
+
+def test_truth_outside_a_simulation_says_so():
+    from eadfa_cli.errors import PluginError
+
+    planner = LocalPlanner(LocalPlannerConfig(predictor="truth"), RobotConfig(), open_grid())
+    dyn = np.zeros(1, OBSTACLE_STATE)
+    dyn[SQUARE][0] = (6.5, 10.0, -0.2, 0.0, 0.4)
+    with pytest.raises(PluginError, match="needs the run's obstacles"):
+        planner.rollouts((5.0, 10.0, 0.0, 0.0, 0.0), dyn)
+
+
+def test_a_table_of_constant_velocity_centres_gives_the_constant_velocity_rollouts_to_the_bit():
+    from eadfa_cli.plugin_api import Predictor
+
+    class TableCV(Predictor):  # mode 3, its table the centre + velocity * t of each square
+        mode = 3
+        present = True
+
+        def centres(self, dyn, times):
+            return np.stack([np.column_stack([o["x"] + o["vx"] * times, o["y"] + o["vy"] * times]) for o in dyn])
+
+    rng = np.random.default_rng(3)
+    occ = open_grid().occ.copy()
+    occ[8:12, 9] = 1  # a wall for the static search as well
+    grid = Grid(occ=occ, res=1.0)
+    cv = LocalPlanner(LocalPlannerConfig(predictor="constant-velocity"), RobotConfig(), grid)
+    table = LocalPlanner(LocalPlannerConfig(predictor="constant-velocity"), RobotConfig(), grid)
+    table.predictor, table.dyn_mode = TableCV(), 3
+    for _ in range(20):
+        dyn = np.zeros(4, OBSTACLE_STATE)
+        dyn["x"], dyn["y"] = rng.uniform(3.0, 9.0, 4), rng.uniform(7.0, 13.0, 4)
+        dyn["vx"], dyn["vy"] = rng.uniform(-0.5, 0.5, 4), rng.uniform(-0.5, 0.5, 4)
+        dyn["half"], dyn["disc"] = 0.4, [False, True, False, True]
+        state = (5.0 + rng.uniform(-0.5, 0.5), 10.0 + rng.uniform(-0.5, 0.5), rng.uniform(-3, 3), 0.3, 0.1)
+        a, _ = cv.rollouts(state, dyn)
+        b, _ = table.rollouts(state, dyn)
+        assert a.tobytes() == b.tobytes()
+    # a centre the table moves (here: the first square 1 m to the side at every pose) moves the gaps
+    moved = TableCV()
+    moved.centres = lambda dyn, times: TableCV.centres(moved, dyn, times) + np.array([0.0, 1.0])
+    table.predictor = moved
+    assert table.rollouts(state, dyn)[0].tobytes() != cv.rollouts(state, dyn)[0].tobytes()
+
+
+def test_a_truth_run_is_re_evaluated_exactly():
+    from eadfa_cli.results import run_record, with_arrays
+    from eadfa_cli.render.run import explain_step
+    from eadfa_cli.sim import simulate
+    from eadfa_cli.world import load_world
+
+    # 30x30 S1: its squares come near enough in 30 s that a replay reading the truth 0.5 s late
+    # chooses otherwise at 8 steps
+    scn, _, grid = load_world("paper-30x30-s1", ["planner=ea-dfa+", "local_planner.predictor=truth",
+                                                 "sim.max_time=30.0"], {})
+    r = simulate(scn, grid, seed=0)
+    rec = with_arrays(run_record(r, scn, "map"))
+    from eadfa_cli.render.run import Replay
+
+    replay = Replay(rec, scn, grid)
+    got = [replay.explain(k)[0] for k in range(len(rec["steps"]["v"]))]
+    assert [(d.v, d.w) for d in got] == list(zip(rec["steps"]["v"], rec["steps"]["w"]))
+    assert explain_step(rec, scn, grid, 200)[0].w == rec["steps"]["w"][200]

@@ -45,7 +45,7 @@ def run(occ, res, ox, oy, state, limits, dt, predict_time, radius, cap, obstacle
     lim = {"v_samples": 0, "w_samples": 0, "max_turn": 0.0, "max_squares": 64, **limits}
     window = one(WINDOW, **lim, dt=dt, predict_time=predict_time, gap_cap=cap - radius)
     cands, traj = ro.dwa_rollouts(occ, field_of(occ, res, ox, oy), res, ox, oy, window, circles_of(radius, circles),
-                                  *state, squares(obstacles), mode, want_traj)
+                                  *state, squares(obstacles), mode, want_traj, np.zeros((0, 1, 2)))
     out = {k: np.ascontiguousarray(cands[k]) for k in FIELDS if k in cands.dtype.names}
     out["end"] = np.column_stack([cands["end_x"], cands["end_y"], cands["end_theta"]])
     out["traj"] = traj

@@ -227,7 +227,7 @@ def _twin_config(lp: LocalPlanner):
                 least_bad=c.dynamic_obstacles == "predictive", reach=lp.robot.v_max * c.predict_time,
                 face_limit=math.radians(c.face_goal_deg) if c.face_goal_deg is not None else None,
                 face_radius=c.face_goal_radius, face_horizon=c.predict_time,
-                walls_only_oncoming=not c.brake_for_oncoming and lp.dyn_mode == 2)
+                walls_only_oncoming=not c.brake_for_oncoming and lp.dyn_mode in (2, 3))
 
 
 @pytest.mark.parametrize("sets", [

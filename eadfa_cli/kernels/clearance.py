@@ -164,6 +164,38 @@ def nearby_dynamic(px, py, reach, horizon, dyn, dyn_mode):
 
 
 @twin
+def nearby_trajectories(px, py, reach, horizon, dyn, future):
+    """``nearby_dynamic`` for a trajectory predictor (mode 3): ``future (K, n+1, 2)`` holds each
+    obstacle's predicted centre at poses 0..n (row k for ``dyn[k]``). An obstacle is kept when it
+    stands within ``reach`` of (px, py) plus the farthest its predicted centre strays from where
+    it stands over the horizon, plus its half side's growth (``grow`` * ``horizon`` along the
+    diagonal). Rows as ``nearby_dynamic``'s, with an eighth column: the obstacle's row in ``dyn``
+    and ``future``."""
+    k_all = dyn.shape[0]
+    out = np.empty((k_all, 8))
+    m = 0
+    for k in range(k_all):
+        o = dyn[k]
+        h = o.half
+        stray = 0.0
+        for j in range(future.shape[1]):
+            stray = max(stray, math.hypot(future[k, j, 0] - o.x, future[k, j, 1] - o.y))
+        travel = stray + 1.4142135623730951 * o.grow * horizon
+        d = point_box_dist(px, py, o.x - h, o.y - h, o.x + h, o.y + h)
+        if d <= reach + travel * (1.0 + 1e-9) + 1e-9:
+            out[m, 0] = o.x
+            out[m, 1] = o.y
+            out[m, 2] = o.vx
+            out[m, 3] = o.vy
+            out[m, 4] = h
+            out[m, 5] = 1.0 if o.disc else 0.0
+            out[m, 6] = o.grow
+            out[m, 7] = k
+            m += 1
+    return out[:m]
+
+
+@twin
 def dynamic_clearance(px, py, t, dyn, cap):
     """``min(cap, distance to the nearest obstacle of dyn)`` (rows x, y, vx, vy, half side, disc as
     ``nearby_dynamic`` writes them), each centre moved by velocity * t; a disc's distance is the

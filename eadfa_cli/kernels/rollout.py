@@ -48,6 +48,7 @@ from .clearance import (
     gather_limit,
     local_squares,
     nearby_dynamic,
+    nearby_trajectories,
     nearest_boxes_group,
     poses_half_side,
     sqrt_le_bound,
@@ -87,7 +88,7 @@ def window_samples(cur, lim_lo, lim_hi, acc, dt, step, max_samples=0):
     return out
 
 
-@twin
+@njit
 def n_poses(predict_time, dt):
     """Rollout poses after the current one: ``round(predict_time/dt)``, at least 1."""
     return max(1, int(math.floor(predict_time / dt + 0.5)))
@@ -128,7 +129,8 @@ def _group_radius(min_q, min_b2, with_q, k0, k1, r_floor, cap):
 
 
 @njit
-def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c, dyn, dyn_mode, want_traj):
+def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c, dyn, dyn_mode, want_traj,
+                 future):
     """Sample the dynamic window at state (x, y, theta, v_c, w_c) and roll out every (v, w).
 
     Inputs: map ``occ, field, res, ox, oy`` (m; ``field`` the clearance field of ``occ``,
@@ -138,8 +140,11 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
     (k, 3) the footprint's cover circles x, y, r in the robot frame; state in m, m, rad, m/s,
     rad/s; ``dyn`` the moving squares (``layouts.OBSTACLE_STATE``, may be empty) at the current
     time; ``dyn_mode`` 0 = ignore them, 1 = at their current centres for every pose,
-    2 = predictive (centre + velocity * t_j at pose j, the half side + grow * t_j). ``want_traj``: also fill the
-    trajectories (of the robot's origin); otherwise ``traj`` has 0 rows.
+    2 = predictive (centre + velocity * t_j at pose j, the half side + grow * t_j), 3 = a
+    trajectory prediction (the centre at pose j is ``future[k, j]`` for ``dyn[k]``, the half side
+    as in mode 2). ``future``: (K, n+1, 2) in mode 3, ignored (any shape, e.g. (0, 1, 2)) in the
+    others. ``want_traj``: also fill the trajectories (of the robot's origin); otherwise ``traj``
+    has 0 rows.
 
     Returns ``(cands, traj)``: ``cands`` one ``layouts.CANDIDATE`` per (v, w) (order: v outer, w
     inner, both ascending), ``traj (nc or 0, n+1, 3)`` poses 0..n, so
@@ -231,7 +236,11 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
     near, m, reach = local_squares(occ, res, ox, oy, x, y, v_abs, n, dt, reach_ext, p.max_squares,
                                    gather_limit(x, y, half, near_ub, cap_max))
     use_list = m >= 0
-    near_dyn = nearby_dynamic(x, y, reach, n * dt, dyn, dyn_mode)
+    table = dyn_mode == 3
+    if table:
+        near_dyn = nearby_trajectories(x, y, reach, n * dt, dyn, future)
+    else:
+        near_dyn = nearby_dynamic(x, y, reach, n * dt, dyn, dyn_mode)
     use_dyn = dyn_mode != 0 and near_dyn.shape[0] > 0
     k_near = near_dyn.shape[0] if use_dyn else 0
     # the squares are searched as boxes (pruned); the discs, few, are measured at every pose
@@ -331,18 +340,28 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
                     traj[i, j, 1] = py[iw * nv + iv]
                     traj[i, j, 2] = th_w[iw]
         if use_dyn:
-            t = j * dt if dyn_mode == 2 else 0.0
+            t = j * dt if dyn_mode >= 2 else 0.0
             for kk in range(k_dyn):
                 k = sq_rows[kk]
                 h = near_dyn[k, 4] + near_dyn[k, 6] * t  # a predictor's uncertainty grows the square
-                box[kk, 0] = near_dyn[k, 0] + near_dyn[k, 2] * t - h
-                box[kk, 1] = near_dyn[k, 1] + near_dyn[k, 3] * t - h
-                box[kk, 2] = near_dyn[k, 0] + near_dyn[k, 2] * t + h
-                box[kk, 3] = near_dyn[k, 1] + near_dyn[k, 3] * t + h
+                if table:
+                    fx = future[int(near_dyn[k, 7]), j, 0]
+                    fy = future[int(near_dyn[k, 7]), j, 1]
+                else:
+                    fx = near_dyn[k, 0] + near_dyn[k, 2] * t
+                    fy = near_dyn[k, 1] + near_dyn[k, 3] * t
+                box[kk, 0] = fx - h
+                box[kk, 1] = fy - h
+                box[kk, 2] = fx + h
+                box[kk, 3] = fy + h
             for kk in range(k_disc):
                 k = disc_rows[kk]
-                disc[kk, 0] = near_dyn[k, 0] + near_dyn[k, 2] * t
-                disc[kk, 1] = near_dyn[k, 1] + near_dyn[k, 3] * t
+                if table:
+                    disc[kk, 0] = future[int(near_dyn[k, 7]), j, 0]
+                    disc[kk, 1] = future[int(near_dyn[k, 7]), j, 1]
+                else:
+                    disc[kk, 0] = near_dyn[k, 0] + near_dyn[k, 2] * t
+                    disc[kk, 1] = near_dyn[k, 1] + near_dyn[k, 3] * t
                 disc[kk, 2] = near_dyn[k, 4] + near_dyn[k, 6] * t  # and the disc
         for c in range(k_circ):
             if off_c[c] == 0.0:

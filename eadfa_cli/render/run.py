@@ -39,6 +39,7 @@ class Replay:
         self.n = len(self.steps["t"])
         self.lp = LocalPlanner(scn.local_planner, scn.robot, grid)
         self.moving = recorded_obstacles(record, scn)
+        self.lp.begin(self.moving)
         self._sensor, self._drawn = None, 0
 
     def _sensed(self, dyn, k: int):
@@ -63,6 +64,7 @@ class Replay:
             raise ConfigError(f"step {k} is outside the run (0..{self.n - 1})", source="--step")
         goal = (float(s["goal_x"][k]), float(s["goal_y"][k]))
         dyn = self._sensed(self.moving.states(float(s["t"][k])), k)
+        self.lp.observe(k * self.scn.local_planner.dt, dyn)
         return self.lp.explain(step_state(self.record, k), goal, tuple(self.scn.goal), dyn,
                                (float(s["rho_x"][k]), float(s["rho_y"][k])))
 

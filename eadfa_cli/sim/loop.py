@@ -125,6 +125,7 @@ def simulate(scn: Scenario, grid: Grid, seed: int | None = None, field_=None) ->
         command = seen = None
         if recovery is not None:  # a behaviour starts (stuck, oscillating) or goes on; its command replaces the DWA's
             seen = stepper.sensed()
+            planner.observe(t, seen)  # before a recovery's own rollouts
             recovery.trigger(t, watch, partial(context, seen=seen, goal=goal), events)
             if recovery.running:
                 command = recovery.command(context(recovery.active[2]["trigger"], seen, goal), watch)

@@ -51,6 +51,7 @@ class Stepper:
         self.near_radius = near_radius
         self.near = False  # a moving obstacle within near_radius after the last step
         self.gaps = (np.inf, np.inf)  # the robot's gaps (static, dynamic) after the last step
+        planner.begin(obstacles)  # the predictor's hook: a run starts
 
     @property
     def t(self) -> float:
@@ -72,6 +73,7 @@ class Stepper:
             self.record = np.concatenate([self.record, np.zeros(len(self.record), STEP)])
         x, y, th = self.x, self.y, self.theta
         seen = self.sense(self.dyn) if seen is None else seen
+        self.planner.observe(i * self.dt, seen)
         if command is None:
             dec = self.planner.decide((x, y, th, self.v, self.w), goal, target, seen, self.rho_point)
         else:

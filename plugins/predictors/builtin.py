@@ -1,6 +1,7 @@
 """The built-in predictors. ``local_planner.dynamic_obstacles`` names one of the first three when
 ``local_planner.predictor`` is unset: ignore = ``none``, current = ``current``, predictive =
-``constant-velocity`` (its ``present`` from ``local_planner.predictive_footprints``)."""
+``constant-velocity`` (its ``present`` from ``local_planner.predictive_footprints``). ``truth``
+is for experiments only: it reads the simulation's own motion of the squares."""
 
 from __future__ import annotations
 
@@ -52,3 +53,30 @@ class ConstantVelocityGrowing(ConstantVelocity):
         out = dyn.copy()
         out["grow"] = self.params.grow
         return out
+
+
+@register("predictor", "truth")
+class Truth(ConstantVelocity):
+    summary = ("each square where it will really be at each pose (the simulation's own motion, perturbations "
+               "included): perfect knowledge, an upper bound for experiments, not a predictor a robot can have")
+    mode = 3
+
+    def __init__(self, params=None):
+        super().__init__(params)
+        self._obstacles = None
+        self._t = 0.0
+
+    def begin(self, obstacles) -> None:
+        self._obstacles = obstacles
+
+    def observe(self, t: float, dyn: np.ndarray) -> None:
+        self._t = float(t)
+
+    def centres(self, dyn: np.ndarray, times: np.ndarray) -> np.ndarray:
+        if self._obstacles is None or len(self._obstacles) != len(dyn):
+            from eadfa_cli.errors import PluginError
+
+            raise PluginError("predictor 'truth' needs the run's obstacles: it works inside a simulation "
+                              "(eadfa simulate, sweep, render --step), not on squares alone")
+        track = self._obstacles.track(self._t + np.asarray(times, dtype=np.float64))  # (len(times), K, 2)
+        return np.ascontiguousarray(track.transpose(1, 0, 2))
