@@ -161,8 +161,8 @@ def test_a_table_of_constant_velocity_centres_gives_the_constant_velocity_rollou
 
 
 def test_a_truth_run_is_re_evaluated_exactly():
+    from eadfa_cli.render.run import Replay, explain_step
     from eadfa_cli.results import run_record, with_arrays
-    from eadfa_cli.render.run import explain_step
     from eadfa_cli.sim import simulate
     from eadfa_cli.world import load_world
 
@@ -172,8 +172,6 @@ def test_a_truth_run_is_re_evaluated_exactly():
                                                  "sim.max_time=30.0"], {})
     r = simulate(scn, grid, seed=0)
     rec = with_arrays(run_record(r, scn, "map"))
-    from eadfa_cli.render.run import Replay
-
     replay = Replay(rec, scn, grid)
     got = [replay.explain(k)[0] for k in range(len(rec["steps"]["v"]))]
     assert [(d.v, d.w) for d in got] == list(zip(rec["steps"]["v"], rec["steps"]["w"]))
