@@ -204,7 +204,7 @@ def scalar_loop(occ, res, ox, oy, state, limits, dt, predict_time, radius, cap, 
     v_abs = float(np.max(np.abs(vs)))
     caps = [r + gap_cap for _, _, r in circ]
     near, m, reach = gathered(occ, res, ox, oy, x, y, v_abs, n, dt, circ, gap_cap, limits.get("max_squares", 64))
-    dyn = cl.nearby_dynamic(x, y, reach, n * dt, squares(obstacles), mode)
+    dyn = cl.nearby_dynamic(x, y, reach, n * dt, squares(obstacles), mode, np.zeros((0, 1, 2)))
     use_dyn = mode != 0 and dyn.shape[0] > 0
     out = {k: [] for k in FIELDS}
     for v in vs:

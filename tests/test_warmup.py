@@ -208,7 +208,7 @@ from kpkg.layouts import OBSTACLE_STATE
 dyn = np.zeros(1, OBSTACLE_STATE)
 dyn[0]["x"], dyn[0]["y"], dyn[0]["half"] = 3.0, 4.0, 0.5
 # the square is 4.5 m from the origin: within reach 5.0
-print(json.dumps(int(nearby_dynamic(0.0, 0.0, 5.0, 1.0, dyn, 1).shape[0])))
+print(json.dumps(int(nearby_dynamic(0.0, 0.0, 5.0, 1.0, dyn, 1, np.zeros((0, 1, 2))).shape[0])))
 """
 
 

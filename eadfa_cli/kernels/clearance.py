@@ -137,50 +137,30 @@ def squares_clearance(sq, px, py, best):
 
 
 @twin
-def nearby_dynamic(px, py, reach, horizon, dyn, dyn_mode):
+def nearby_dynamic(px, py, reach, horizon, dyn, dyn_mode, future):
     """The moving squares of ``dyn`` (``layouts.OBSTACLE_STATE``) that can come within ``reach``
-    of (px, py) over ``horizon`` seconds (mode 2, each half side growing by ``grow`` per second;
-    mode 1: as they stand), compacted into a (k, 7) array x, y, vx, vy, half, disc (1.0 for a disc
-    of radius half, else 0.0), grow (0.0 in mode 1). A disc is kept by its bounding square, which
-    holds it."""
-    k_all = dyn.shape[0]
-    out = np.empty((k_all, 7))
-    m = 0
-    for k in range(k_all):
-        o = dyn[k]
-        h = o.half
-        travel = (math.hypot(o.vx, o.vy) + 1.4142135623730951 * o.grow) * horizon if dyn_mode == 2 else 0.0
-        d = point_box_dist(px, py, o.x - h, o.y - h, o.x + h, o.y + h)
-        if d <= reach + travel * (1.0 + 1e-9) + 1e-9:
-            out[m, 0] = o.x
-            out[m, 1] = o.y
-            out[m, 2] = o.vx
-            out[m, 3] = o.vy
-            out[m, 4] = h
-            out[m, 5] = 1.0 if o.disc else 0.0
-            out[m, 6] = o.grow if dyn_mode == 2 else 0.0
-            m += 1
-    return out[:m]
-
-
-@twin
-def nearby_trajectories(px, py, reach, horizon, dyn, future):
-    """``nearby_dynamic`` for a trajectory predictor (mode 3): ``future (K, n+1, 2)`` holds each
-    obstacle's predicted centre at poses 0..n (row k for ``dyn[k]``). An obstacle is kept when it
-    stands within ``reach`` of (px, py) plus the farthest its predicted centre strays from where
-    it stands over the horizon, plus its half side's growth (``grow`` * ``horizon`` along the
-    diagonal). Rows as ``nearby_dynamic``'s, with an eighth column: the obstacle's row in ``dyn``
-    and ``future``."""
+    of (px, py) over ``horizon`` seconds, compacted into a (k, 8) array x, y, vx, vy, half, disc
+    (1.0 for a disc of radius half, else 0.0), grow (0.0 in modes 0 and 1), and the square's row
+    in ``dyn``. How far a square can travel: mode 1 not at all (as it stands); mode 2 its speed
+    times the horizon; mode 3 (a trajectory prediction: ``future (K, n+1, 2)``, the predicted
+    centres of ``dyn[k]`` at poses 0..n; ignored in the other modes) the farthest its predicted
+    centre strays from where it stands; in modes 2 and 3 its half side grows by ``grow`` per
+    second on top (along the diagonal). A disc is kept by its bounding square, which holds it."""
     k_all = dyn.shape[0]
     out = np.empty((k_all, 8))
     m = 0
     for k in range(k_all):
         o = dyn[k]
         h = o.half
-        stray = 0.0
-        for j in range(future.shape[1]):
-            stray = max(stray, math.hypot(future[k, j, 0] - o.x, future[k, j, 1] - o.y))
-        travel = stray + 1.4142135623730951 * o.grow * horizon
+        if dyn_mode == 2:
+            travel = (math.hypot(o.vx, o.vy) + 1.4142135623730951 * o.grow) * horizon
+        elif dyn_mode == 3:
+            stray = 0.0
+            for j in range(future.shape[1]):
+                stray = max(stray, math.hypot(future[k, j, 0] - o.x, future[k, j, 1] - o.y))
+            travel = stray + 1.4142135623730951 * o.grow * horizon
+        else:
+            travel = 0.0
         d = point_box_dist(px, py, o.x - h, o.y - h, o.x + h, o.y + h)
         if d <= reach + travel * (1.0 + 1e-9) + 1e-9:
             out[m, 0] = o.x
@@ -189,7 +169,7 @@ def nearby_trajectories(px, py, reach, horizon, dyn, future):
             out[m, 3] = o.vy
             out[m, 4] = h
             out[m, 5] = 1.0 if o.disc else 0.0
-            out[m, 6] = o.grow
+            out[m, 6] = o.grow if dyn_mode >= 2 else 0.0
             out[m, 7] = k
             m += 1
     return out[:m]

@@ -48,7 +48,6 @@ from .clearance import (
     gather_limit,
     local_squares,
     nearby_dynamic,
-    nearby_trajectories,
     nearest_boxes_group,
     poses_half_side,
     sqrt_le_bound,
@@ -237,10 +236,7 @@ def dwa_rollouts(occ, field, res, ox, oy, window, circles, x, y, theta, v_c, w_c
                                    gather_limit(x, y, half, near_ub, cap_max))
     use_list = m >= 0
     table = dyn_mode == 3
-    if table:
-        near_dyn = nearby_trajectories(x, y, reach, n * dt, dyn, future)
-    else:
-        near_dyn = nearby_dynamic(x, y, reach, n * dt, dyn, dyn_mode)
+    near_dyn = nearby_dynamic(x, y, reach, n * dt, dyn, dyn_mode, future)
     use_dyn = dyn_mode != 0 and near_dyn.shape[0] > 0
     k_near = near_dyn.shape[0] if use_dyn else 0
     # the squares are searched as boxes (pruned); the discs, few, are measured at every pose
