@@ -158,6 +158,12 @@ def test_a_table_of_constant_velocity_centres_gives_the_constant_velocity_rollou
     moved.centres = lambda dyn, times: TableCV.centres(moved, dyn, times) + np.array([0.0, 1.0])
     table.predictor = moved
     assert table.rollouts(state, dyn)[0].tobytes() != cv.rollouts(state, dyn)[0].tobytes()
+    # a table of the wrong shape is the plugin's error, said as such
+    from eadfa_cli.errors import PluginError
+
+    moved.centres = lambda dyn, times: np.zeros((len(dyn), 3, 2))
+    with pytest.raises(PluginError, match=r"centres\(\) returned shape \(4, 3, 2\), not \(4, 31, 2\)"):
+        table.rollouts(state, dyn)
 
 
 def test_a_truth_run_is_re_evaluated_exactly():
