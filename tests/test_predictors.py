@@ -182,3 +182,20 @@ def test_a_truth_run_is_re_evaluated_exactly():
     got = [replay.explain(k)[0] for k in range(len(rec["steps"]["v"]))]
     assert [(d.v, d.w) for d in got] == list(zip(rec["steps"]["v"], rec["steps"]["w"]))
     assert explain_step(rec, scn, grid, 200)[0].w == rec["steps"]["w"][200]
+
+
+def test_the_documented_predictors_run():
+    """The examples of docs/recovery-and-predictors.md ("Writing a predictor"), as written."""
+    import re
+    from pathlib import Path
+
+    page = (Path(__file__).resolve().parents[1] / "docs" / "recovery-and-predictors.md").read_text(encoding="utf-8")
+    section = page[page.index("## Writing a predictor"):page.index("## Writing a recovery behaviour")]
+    blocks = re.findall(r"```python\n(.*?)```", section, re.S)
+    assert len(blocks) == 2
+    for code in blocks:
+        exec(compile(code, "docs/recovery-and-predictors.md", "exec"), {})
+    # half speed: the square 0.7 m off, coming at 0.2 m/s, is seen at 0.1 m/s: 0.7 - 0.3 = 0.4 m
+    assert standing_gap(-0.2, predictor="half-speed") == pytest.approx(0.4)
+    # stops soon: it comes on for 1 s only: 0.7 - 0.2 = 0.5 m
+    assert standing_gap(-0.2, predictor="stops-soon") == pytest.approx(0.5)
