@@ -76,6 +76,12 @@ CASES = [
                "200000"),
     sweep_case("runs-in-file-too-many", HEAD + "runs = 100001\n", r"100001 runs .* more than the limit"),
     sweep_case("force-without-resume", HEAD, r"--force: --force only applies with --resume", "--force"),
+    sweep_case("set-a-grid-key", HEAD + '[grid]\n"robot.radius" = [0.3]\n',
+               r"--set: robot\.radius is swept by the file's \[grid\]: --set cannot fix it", "--set", "robot.radius=0.2"),
+    sweep_case("set-planner", HEAD, r"--set: the planners are the sweep file's 'planners' list", "--set", "planner=dwa"),
+    sweep_case("set-key-typo", HEAD, CELL + r".*sweep key robot\.radiuss=0\.2: robot\.radiuss: unknown key; did you mean 'radius'",
+               "--set", "robot.radiuss=0.2"),
+    sweep_case("set-not-a-pair", HEAD, r"--set: expected dotted\.key=value, got 'robot'", "--set", "robot"),
     sweep_case("runs-jsonl-exists", HEAD, r"o/runs\.jsonl exists: pass --resume", files={"o/runs.jsonl": ""}),
     sweep_case("resume-changed-grid", HEAD + '[grid]\n"robot.radius" = [0.3]\n',
                r"o/sweep\.json: the sweep's configuration changed since these runs \(grid\).*--force", "--resume",
@@ -128,6 +134,17 @@ def done_sweep(tmp_path_factory):
     r = run_inprocess(["sweep", "s.toml", "--out", "o", "--jobs", "1", "-q", "--format", "json"], folder)
     assert r.returncode == 0, r.stderr
     return folder
+
+
+def test_set_changes_every_run_and_is_kept_with_the_sweep(tmp_path):
+    write_files(tmp_path, {**FILES, "s.toml": HEAD + "runs = 2\n"})
+    r = run_inprocess(["sweep", "s.toml", "--out", "o", "--jobs", "1", "-q", "--format", "json", "--set",
+                       "sim.max_time=0.5"], tmp_path)
+    assert r.returncode == 0, r.stderr
+    runs = _lines(tmp_path)
+    assert [x["outcome"] for x in runs] == ["timeout", "timeout"] and all(x["travel_time"] <= 0.5 for x in runs)
+    saved = json.loads((tmp_path / "o" / "sweep.json").read_text())["sweep"]
+    assert saved["base"]["sim.max_time"] == 0.5  # so --resume sees a sweep with another --set as changed
 
 
 def _copy(done_sweep, tmp_path):

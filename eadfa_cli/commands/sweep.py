@@ -11,6 +11,9 @@ Examples:
   # continue a killed sweep
   eadfa sweep table4-saturation --out out/t4 --resume
 
+  # a bundled sweep with a key of its runs changed
+  eadfa sweep blocks --set local_planner.predictor=truth --out out/blocks-truth
+
   # the same runs on a Dask cluster
   eadfa sweep compare --dask tcp://scheduler:8786
 
@@ -36,6 +39,24 @@ OUT_FILES = ("runs.jsonl", "sweep.json", "cells.json")
 REPORT_FILES = ("report.md", "verdicts.json")
 
 
+def _set_items(items: list[str], sw) -> dict:
+    """``--set`` items as [base] entries (validated with every cell, as the file's own are)."""
+    from ..errors import ConfigError
+    from ..loading import parse_override
+
+    out = {}
+    for item in items:
+        parts, value = parse_override(item)
+        key = ".".join(parts)
+        if key == "planner":
+            raise ConfigError("the planners are the sweep file's 'planners' list", source="--set")
+        if key in sw.grid or key in sw.zip:
+            table = "grid" if key in sw.grid else "zip"
+            raise ConfigError(f"{key} is swept by the file's [{table}]: --set cannot fix it", source="--set")
+        out[key] = value
+    return out
+
+
 def sweep(
     sweep_ref: Annotated[str | None, typer.Argument(metavar="SWEEP", autocompletion=complete("sweeps"),
                                                     help="Bundled sweep name (see --list) or sweep file (.toml).",
@@ -44,6 +65,10 @@ def sweep(
     robot: Annotated[str | None, typer.Option(metavar="NAME", autocompletion=complete("robots"),
                                               help="A bundled robot model (see `eadfa robots`) for every "
                                                    "run.")] = None,
+    set_: Annotated[list[str] | None, typer.Option("--set", metavar="KEY=VALUE",
+                                                   help="Set a config key for every run, over the file's [base] "
+                                                        "(repeatable; not a key its [grid] or [zip] sweeps, nor "
+                                                        "planner).")] = None,
     jobs: Annotated[int | None, typer.Option(min=1, metavar="N", help="Local worker processes (default: all "
                                                                       "cores).")] = None,
     out: Annotated[str | None, typer.Option(metavar="DIR", help="Output folder (default: out/sweeps/NAME).")] = None,
@@ -97,6 +122,8 @@ def sweep(
     if robot is not None:
         robot_override(robot)  # a known name, or a one-line error
         sw = sw.model_copy(update={"base": {**sw.base, "robot.model": robot}})
+    if set_:
+        sw = sw.model_copy(update={"base": {**sw.base, **_set_items(set_, sw)}})
     out_dir = Path(out or Path("out") / "sweeps" / sw.name)
     from ..io import check_output_dir
 
