@@ -66,9 +66,9 @@ def sweep(
                                               help="A bundled robot model (see `eadfa robots`) for every "
                                                    "run.")] = None,
     set_: Annotated[list[str] | None, typer.Option("--set", metavar="KEY=VALUE",
-                                                   help="Set a config key for every run, over the file's [base] "
-                                                        "(repeatable; not a key its [grid] or [zip] sweeps, nor "
-                                                        "planner).")] = None,
+                                                   help="Set a config key for every run, over the file's base "
+                                                        "table (repeatable; not a key its grid or zip tables "
+                                                        "sweep, nor planner).")] = None,
     jobs: Annotated[int | None, typer.Option(min=1, metavar="N", help="Local worker processes (default: all "
                                                                       "cores).")] = None,
     out: Annotated[str | None, typer.Option(metavar="DIR", help="Output folder (default: out/sweeps/NAME).")] = None,
