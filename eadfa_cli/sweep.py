@@ -214,9 +214,12 @@ def execute(spec: RunSpec) -> dict:
         scn, raw, grid = _WORLD_CACHE[key]
         if scn.scene is not None:  # a generated scenario: the run's seed picks its scene
             scn, _, grid = scene_world(scn, raw, spec.seed, grid)
-        m = simulate(scn, grid, seed=spec.seed).metrics.as_dict()
+        result = simulate(scn, grid, seed=spec.seed)
+        m = result.metrics.as_dict()
+        # the moving obstacles the run's contacts were with, in order (the events' "obstacle")
+        touched = [ev["obstacle"] for ev in result.events if ev["kind"] == "dynamic" and "obstacle" in ev]
         rec = {"run_id": spec.run_id, "cell_id": spec.cell.cell_id, **spec.cell.key, "seed": spec.seed,
-               "config_hash": config_hash(scn), "version": __version__, "error": None, **m}
+               "config_hash": config_hash(scn), "version": __version__, "error": None, **m, "touched": touched}
     except EadfaError as exc:
         rec = {"run_id": spec.run_id, "cell_id": spec.cell.cell_id, **spec.cell.key, "seed": spec.seed,
                "error": str(exc), "outcome": "error", "reached": False}

@@ -147,6 +147,17 @@ def test_set_changes_every_run_and_is_kept_with_the_sweep(tmp_path):
     assert saved["base"]["sim.max_time"] == 0.5  # so --resume sees a sweep with another --set as changed
 
 
+def test_a_run_record_names_the_obstacles_its_contacts_were_with(tmp_path):
+    # dwa does not see the corridor's squares: it drives into cross-1 at 11 s (cross-2 only at 19 s)
+    write_files(tmp_path, {"s.toml": 'name = "s"\nscenarios = ["paper-corridor"]\nplanners = ["dwa", "ea-dfa+"]\n'
+                                     '[base]\n"sim.max_time" = 15.0\n'})
+    r = run_inprocess(["sweep", "s.toml", "--out", "o", "--jobs", "1", "-q", "--format", "json"], tmp_path)
+    assert r.returncode == 0, r.stderr
+    runs = {x["planner"]: x for x in _lines(tmp_path)}
+    assert runs["dwa"]["touched"] == ["cross-1"] and runs["dwa"]["collisions"]["dynamic"] == 1
+    assert runs["ea-dfa+"]["touched"] == [] and runs["ea-dfa+"]["collisions"]["dynamic"] == 0
+
+
 def _copy(done_sweep, tmp_path):
     shutil.copytree(done_sweep, tmp_path / "w")
     return tmp_path / "w"
