@@ -4,13 +4,13 @@ example script printing what the page shows."""
 from __future__ import annotations
 
 import math
-import re
 import subprocess
 import sys
 
 import numpy as np
 import pytest
 from conftest import ROOT
+from doc_blocks import fenced_blocks
 
 import eadfa_cli
 from eadfa_cli.config import GlobalPlannerConfig
@@ -23,8 +23,7 @@ DOC = ROOT / "docs" / "library.md"
 
 def _doc_block(lang: str) -> str:
     """The first fenced block of ``lang`` after the page's "## Example" heading."""
-    text = DOC.read_text(encoding="utf-8").split("## Example", 1)[1]
-    return re.search(rf"```{lang}\n(.*?)```", text, re.S).group(1)
+    return fenced_blocks(DOC.read_text(encoding="utf-8").split("## Example", 1)[1], lang)[0]
 
 
 def test_import_is_light_and_every_exported_name_resolves():

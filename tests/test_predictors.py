@@ -186,12 +186,13 @@ def test_a_truth_run_is_re_evaluated_exactly():
 
 def test_the_documented_predictors_run():
     """The examples of docs/recovery-and-predictors.md ("Writing a predictor"), as written."""
-    import re
     from pathlib import Path
+
+    from doc_blocks import fenced_blocks
 
     page = (Path(__file__).resolve().parents[1] / "docs" / "recovery-and-predictors.md").read_text(encoding="utf-8")
     section = page[page.index("## Writing a predictor"):page.index("## Writing a recovery behaviour")]
-    blocks = re.findall(r"```python\n(.*?)```", section, re.S)
+    blocks = fenced_blocks(section, "python")
     assert len(blocks) == 2
     for code in blocks:
         exec(compile(code, "docs/recovery-and-predictors.md", "exec"), {})

@@ -12,21 +12,20 @@ from __future__ import annotations
 import contextlib
 import io
 import os
-import re
 import shlex
 import shutil
 from pathlib import Path
 
 import pytest
 from conftest import run_main
+from doc_blocks import fenced_blocks
 
 ROOT = Path(__file__).resolve().parents[1]
-FENCE = re.compile(r"^```(\w*)\n(.*?)^```", re.S | re.M)
 
 
 def readme_blocks(path: Path = ROOT / "README.md") -> list[tuple[str, str]]:
     """(language, text) of every fenced block of the README, in order."""
-    return [(m.group(1), m.group(2)) for m in FENCE.finditer(path.read_text(encoding="utf-8"))]
+    return fenced_blocks(path.read_text(encoding="utf-8"))
 
 
 def shell_commands(text: str) -> list[str]:
